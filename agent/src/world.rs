@@ -325,6 +325,13 @@ impl SimWorld {
         // its pose; rotational terms that small are far below f32 resolution.
         let frame_translates_only = omega.norm() < 1e-15 && alpha.norm() < 1e-12;
         let frame_is_inertial = frame_translates_only && accel == Vector3::zeros();
+        // rapier reuses a pair's contact points while the two bodies barely move relative to
+        // each other, without moving the points with them. While the wrist turns, an object
+        // resting on the scenery turns with it through the wrist frame: reused points lag
+        // behind both bodies and the friction, computed at the stale points, drags the object
+        // (a box slid 45 mm on the ground during a 90° turn of the wrist in the air). While
+        // the wrist only translates, stale points see the same velocities and reuse is exact.
+        self.physics.integration_parameters.contact_recycling = frame_translates_only;
         for &handle in &self.inertial_bodies {
             let rb = &mut self.physics.bodies[handle];
             // Torques are cleared separately from forces in rapier.
