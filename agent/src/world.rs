@@ -314,6 +314,11 @@ impl SimWorld {
         // and the angular acceleration; the twist changes between substeps.
         let alpha = (twist.angular - self.twist.angular) / dt;
         let accel = (twist.linear - self.twist.linear) / dt + twist.angular.cross(&twist.linear);
+        // The frame's motion over the last substep (as `finish_substep` applied it).
+        let last_motion = Isometry3::from_parts(
+            nalgebra::Translation3::from(self.twist.linear * dt),
+            nalgebra::UnitQuaternion::from_scaled_axis(self.twist.angular * dt),
+        );
         self.twist = twist;
 
         for s in &self.scenery {
@@ -343,13 +348,26 @@ impl SimWorld {
             let m = rb.mass() as f64;
             let r = from_vector(rb.center_of_mass());
             let v = from_vector(rb.linvel());
-            let force = -m
-                * (accel + alpha.cross(&r) + omega.cross(&omega.cross(&r)) + 2.0 * omega.cross(&v));
-            rb.add_force(to_vector(&force), false);
             if frame_translates_only {
                 // Every rotational term is zero: no inertia tensor needed.
+                rb.add_force(to_vector(&(-m * accel)), false);
                 continue;
             }
+            // While the frame turns, the continuous fictitious forces (Euler, centrifugal,
+            // Coriolis) integrated with the step's explicit velocity leave a first-order error:
+            // a ball resting on the ground rolled 3.4 mm during a 90° turn of the wrist. The
+            // step's velocity change is instead taken from the motion itself: the body's world
+            // displacement over the last step (undoing the frame's last motion) carried on over
+            // this step and seen from where the frame will be. Exact for a free body; gravity and
+            // contacts come on top, as in an inertial frame.
+            let previous = r - v * dt;
+            let world_velocity = last_motion.rotation.inverse()
+                * ((last_motion * nalgebra::Point3::from(r)).coords - previous)
+                / dt;
+            let next =
+                relative.inverse_transform_point(&nalgebra::Point3::from(r + world_velocity * dt));
+            let force = m * ((next.coords - r) / dt - v) / dt;
+            rb.add_force(to_vector(&force), false);
             let w = from_vector(rb.angvel());
             let inertia = world_inertia(rb);
             // Rotational terms of a rigid body in a rotating frame, beyond the body's own

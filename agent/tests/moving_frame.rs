@@ -40,8 +40,9 @@ fn drift(object: &str, at: [f64; 2], wrist_at: impl Fn(f64) -> Isometry3<f64>) -
 #[test]
 fn objects_on_the_ground_stay_put_while_the_wrist_turns_in_the_air() {
     // rapier's reuse of contact points between bodies that barely move relative to each other
-    // made a box slide 45 mm and a ball roll 22 mm during such a turn (see `begin_substep`).
-    for (object, limit) in [("box", 0.002), ("ball", 0.006)] {
+    // made a box slide 45 mm and a ball roll 22 mm during such a turn, and the fictitious forces
+    // integrated explicitly let the ball roll 3.4 mm more (see `begin_substep`).
+    for (object, limit) in [("box", 0.001), ("ball", 0.0005)] {
         for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
             for at in [[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]] {
                 let d = drift(object, at, |s| {
