@@ -647,15 +647,19 @@ fn play(
             };
             attempts[i] += 1;
             let t0 = agent.time();
+            let approach = grasp.rotation * Vector3::z();
             agent.event(
                 "attempt",
                 &format!(
-                    "{} attempt {}, grasp frame at ({:.3}, {:.3}, {:.3})",
+                    "{} attempt {}, grasp frame at ({:.3}, {:.3}, {:.3}), approach ({:.2}, {:.2}, {:.2})",
                     model.name,
                     attempts[i],
                     grasp.translation.x,
                     grasp.translation.y,
-                    grasp.translation.z
+                    grasp.translation.z,
+                    approach.x,
+                    approach.y,
+                    approach.z
                 ),
             )?;
             let lifted = pick(agent, i, grasp, in_shelf)?;
