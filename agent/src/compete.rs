@@ -711,9 +711,23 @@ fn pick_order(agent: &Agent<'_>, scene: &SceneInstance) -> Vec<usize> {
     order
 }
 
-/// A grasp made usable: the open hand clears the scenery at it and on its way in, backed off
-/// along its approach if need be.
+/// Steepest upward approach a grasp may have (the z component of its unit approach axis): a
+/// hand coming up at an object comes through what the object rests on.
+const MAX_UPWARD_APPROACH: f64 = 0.2;
+
+/// Whether a grasp's approach points up more steeply than [`MAX_UPWARD_APPROACH`]. (A database
+/// grasp of a spoon stored from one side came from under the shelf's floor once the spoon lay
+/// the other way up, and the hand closing under the floor ended the run.)
+fn comes_from_below(grasp: &Isometry3<f64>) -> bool {
+    (grasp.rotation * Vector3::z()).z > MAX_UPWARD_APPROACH
+}
+
+/// A grasp made usable: not from below, the open hand clear of the scenery at it and on its
+/// way in, backed off along its approach if need be.
 fn reachable(agent: &Agent<'_>, grasp: &Isometry3<f64>, in_shelf: bool) -> Option<Isometry3<f64>> {
+    if comes_from_below(grasp) {
+        return None;
+    }
     backed_off(
         &agent.hand_shapes,
         grasp,
@@ -970,4 +984,25 @@ pub fn open_db_for(path: &std::path::Path, hand: &str) -> Result<grasp_db::Store
         ));
     }
     Ok(store)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grasps_from_below_are_not_taken() {
+        let turned = |angle: f64| {
+            Isometry3::from_parts(
+                Translation3::new(0.0, 0.6, 0.75),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), angle),
+            )
+        };
+        // z (the approach) down: from above; along y: from the side; up: from below.
+        assert!(!comes_from_below(&turned(PI)));
+        assert!(!comes_from_below(&turned(FRAC_PI_2)));
+        assert!(!comes_from_below(&turned(FRAC_PI_2 - 0.1)));
+        assert!(comes_from_below(&turned(0.0)));
+        assert!(comes_from_below(&turned(0.5)));
+    }
 }
