@@ -78,6 +78,13 @@ impl Simulation {
                 let next = wrist_at(self.world.time() + dt);
                 self.substep(&next)?;
             }
+            for i in self.world.park_lost_objects() {
+                tracing::info!(
+                    "t = {:.2} s: {} left the workspace and is out of play",
+                    self.world.time(),
+                    self.world.objects[i].name
+                );
+            }
             self.check_stability()?;
             every_control_step(self)?;
         }
@@ -93,11 +100,22 @@ impl Simulation {
             if !(p.iter().all(|x| x.is_finite()) && v.iter().all(|x| x.is_finite())) {
                 return unstable("a body's position or velocity is not finite".into());
             }
-            if rb.is_dynamic() && v.norm() > self.limits.max_speed {
+            // Objects by their speed in the world, hand links by theirs relative to the wrist:
+            // in the wrist frame an object at rest metres away moves fast whenever the wrist
+            // turns (a sphere that had rolled away on the ground ended shelf runs as "moving at
+            // 20 m/s").
+            let speed = match self.world.objects.iter().position(|o| o.handle == handle) {
+                Some(i) => self.world.object_velocity(i).0.norm(),
+                None => v.norm(),
+            };
+            if rb.is_dynamic() && speed > self.limits.max_speed {
+                let at = self.world.wrist() * nalgebra::Point3::from(p);
                 return unstable(format!(
-                    "{} moves at {:.1} m/s",
+                    "{} moves at {speed:.1} m/s at ({:.2}, {:.2}, {:.2}) m",
                     self.body_name(handle),
-                    v.norm()
+                    at.x,
+                    at.y,
+                    at.z
                 ));
             }
         }

@@ -138,6 +138,8 @@ pub struct SimWorld {
     pub objects: Vec<FreeObject>,
     /// Dynamic bodies that feel the frame's fictitious forces: objects and hand links.
     inertial_bodies: Vec<RigidBodyHandle>,
+    /// Objects that left the workspace, held where they left it (world poses).
+    parked: Vec<(usize, Isometry3<f64>)>,
     time: f64,
 }
 
@@ -170,6 +172,7 @@ impl SimWorld {
             scenery: Vec::new(),
             objects: Vec::new(),
             inertial_bodies: Vec::new(),
+            parked: Vec::new(),
             time: 0.0,
         };
         world.update_gravity();
@@ -272,6 +275,31 @@ impl SimWorld {
         Ok(self.objects.len() - 1)
     }
 
+    /// Holds every object that has left the workspace (the ground ends 5 m from the origin;
+    /// without rolling resistance a ball rolls on for metres, then falls off the edge) where it
+    /// is, out of play; returns the ones newly held.
+    pub fn park_lost_objects(&mut self) -> Vec<usize> {
+        let mut newly = Vec::new();
+        for i in 0..self.objects.len() {
+            if self.parked.iter().any(|(j, _)| *j == i) {
+                continue;
+            }
+            let c = self.object_com(i);
+            if c.x.abs() > WORKSPACE_HALF_WIDTH || c.y.abs() > WORKSPACE_HALF_WIDTH || c.z < -0.5 {
+                let pose = self.object_pose(i);
+                let rb = &mut self.physics.bodies[self.objects[i].handle];
+                rb.set_body_type(RigidBodyType::KinematicPositionBased, true);
+                rb.set_linvel(Default::default(), true);
+                rb.set_angvel(Default::default(), true);
+                self.inertial_bodies
+                    .retain(|&h| h != self.objects[i].handle);
+                self.parked.push((i, pose));
+                newly.push(i);
+            }
+        }
+        newly
+    }
+
     /// Registers a dynamic body (a hand link) that must feel the frame's fictitious forces.
     pub fn register_inertial_body(&mut self, handle: RigidBodyHandle) {
         self.inertial_bodies.push(handle);
@@ -324,6 +352,10 @@ impl SimWorld {
         for s in &self.scenery {
             let target = to_pose(&(next_wrist.inverse() * s.world_pose));
             self.physics.bodies[s.handle].set_next_kinematic_position(target);
+        }
+        for (i, pose) in &self.parked {
+            let target = to_pose(&(next_wrist.inverse() * pose));
+            self.physics.bodies[self.objects[*i].handle].set_next_kinematic_position(target);
         }
         let omega = twist.angular;
         // A wrist that only translates still shows a rotation of ~1e-30 rad/s from rounding in
@@ -409,6 +441,9 @@ fn world_inertia(rb: &RigidBody) -> Matrix3<f64> {
     let r = frame.rotation.to_rotation_matrix();
     r.matrix() * Matrix3::from_diagonal(&principal) * r.matrix().transpose()
 }
+
+/// How far from the origin (in x and y) an object stays in play, m: inside the ground's edge.
+pub const WORKSPACE_HALF_WIDTH: f64 = 4.0;
 
 /// The ground: a 10 m × 10 m slab whose top is the plane z = 0, as in the competition.
 pub fn ground_shapes() -> Vec<(Isometry3<f64>, CollisionShape)> {
