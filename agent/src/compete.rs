@@ -10,7 +10,7 @@
 //! handled, the agent gives up, or the scene's time limit passes; then the hand lets go, moves
 //! away, everything settles for 1 s, and the scene is scored.
 
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -75,7 +75,7 @@ impl GraspSource for PlannerGrasps {
     }
 }
 
-/// Top grasps over the object's bounding box, as the lift trial's default, at four headings.
+/// Top grasps over the object's bounding box, as the lift trial's default, at eight headings.
 pub struct TopGrasp {
     /// How far the open hand reaches beyond its grasp frame.
     pub reach: f64,
@@ -96,20 +96,28 @@ impl GraspSource for TopGrasp {
         // Over the object's centre, as the lift trial's default grasp.
         let z = top_grasp_height(aabb.0.z, aabb.1.z, self.reach);
         let centre = (aabb.0 + aabb.1) / 2.0;
-        // Four headings about the vertical, square to the object's own heading (a box's
-        // faces), for the scenery filter to choose from.
+        // Headings about the vertical for the scenery filter to choose from: the four square to
+        // the object's own heading (a box's faces) first, then the four diagonals.
         let x = pose.rotation * Vector3::x();
         let heading = x.y.atan2(x.x);
-        Ok([0.0, PI, FRAC_PI_2, -FRAC_PI_2]
-            .iter()
-            .map(|&yaw| {
-                Isometry3::from_parts(
-                    Translation3::new(centre.x, centre.y, z),
-                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), heading + yaw)
-                        * local.rotation,
-                )
-            })
-            .collect())
+        Ok([
+            0.0,
+            PI,
+            FRAC_PI_2,
+            -FRAC_PI_2,
+            FRAC_PI_4,
+            -FRAC_PI_4,
+            3.0 * FRAC_PI_4,
+            -3.0 * FRAC_PI_4,
+        ]
+        .iter()
+        .map(|&yaw| {
+            Isometry3::from_parts(
+                Translation3::new(centre.x, centre.y, z),
+                UnitQuaternion::from_axis_angle(&Vector3::z_axis(), heading + yaw) * local.rotation,
+            )
+        })
+        .collect())
     }
 }
 
