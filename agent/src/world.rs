@@ -136,8 +136,9 @@ pub struct SimWorld {
     twist: Twist,
     pub scenery: Vec<Scenery>,
     pub objects: Vec<FreeObject>,
-    /// Dynamic bodies that feel the frame's fictitious forces: objects and hand links.
-    inertial_bodies: Vec<RigidBodyHandle>,
+    /// Dynamic bodies that feel the frame's fictitious forces: objects (free: `true`) and hand
+    /// links (moved by their joints: `false`).
+    inertial_bodies: Vec<(RigidBodyHandle, bool)>,
     /// Objects that left the workspace, held where they left it (world poses).
     parked: Vec<(usize, Isometry3<f64>)>,
     time: f64,
@@ -271,7 +272,7 @@ impl SimWorld {
             handle,
             shapes: model.collision.clone(),
         });
-        self.inertial_bodies.push(handle);
+        self.inertial_bodies.push((handle, true));
         Ok(self.objects.len() - 1)
     }
 
@@ -292,7 +293,7 @@ impl SimWorld {
                 rb.set_linvel(Default::default(), true);
                 rb.set_angvel(Default::default(), true);
                 self.inertial_bodies
-                    .retain(|&h| h != self.objects[i].handle);
+                    .retain(|&(h, _)| h != self.objects[i].handle);
                 self.parked.push((i, pose));
                 newly.push(i);
             }
@@ -302,7 +303,7 @@ impl SimWorld {
 
     /// Registers a dynamic body (a hand link) that must feel the frame's fictitious forces.
     pub fn register_inertial_body(&mut self, handle: RigidBodyHandle) {
-        self.inertial_bodies.push(handle);
+        self.inertial_bodies.push((handle, false));
     }
 
     /// World pose of an object's frame.
@@ -369,7 +370,7 @@ impl SimWorld {
         // (a box slid 45 mm on the ground during a 90° turn of the wrist in the air). While
         // the wrist only translates, stale points see the same velocities and reuse is exact.
         self.physics.integration_parameters.contact_recycling = frame_translates_only;
-        for &handle in &self.inertial_bodies {
+        for &(handle, free) in &self.inertial_bodies {
             let rb = &mut self.physics.bodies[handle];
             // Torques are cleared separately from forces in rapier.
             rb.reset_forces(false);
@@ -385,20 +386,28 @@ impl SimWorld {
                 rb.add_force(to_vector(&(-m * accel)), false);
                 continue;
             }
-            // While the frame turns, the continuous fictitious forces (Euler, centrifugal,
-            // Coriolis) integrated with the step's explicit velocity leave a first-order error:
-            // a ball resting on the ground rolled 3.4 mm during a 90° turn of the wrist. The
-            // step's velocity change is instead taken from the motion itself: the body's world
-            // displacement over the last step (undoing the frame's last motion) carried on over
-            // this step and seen from where the frame will be. Exact for a free body; gravity and
-            // contacts come on top, as in an inertial frame.
-            let previous = r - v * dt;
-            let world_velocity = last_motion.rotation.inverse()
-                * ((last_motion * nalgebra::Point3::from(r)).coords - previous)
-                / dt;
-            let next =
-                relative.inverse_transform_point(&nalgebra::Point3::from(r + world_velocity * dt));
-            let force = m * ((next.coords - r) / dt - v) / dt;
+            let force = if free {
+                // While the frame turns, the continuous fictitious forces integrated with the
+                // step's explicit velocity leave a first-order error: a ball resting on the
+                // ground rolled 3.4 mm during a 90° turn of the wrist. A free body's velocity
+                // change is instead taken from the motion itself: its world displacement over
+                // the last step (rapier moves it by `v dt`; undo the frame's last motion)
+                // carried on over this step and seen from where the frame will be. Exact for a
+                // free body; gravity and contacts come on top, as in an inertial frame.
+                let previous = r - v * dt;
+                let world_velocity = last_motion.rotation.inverse()
+                    * ((last_motion * nalgebra::Point3::from(r)).coords - previous)
+                    / dt;
+                let next = relative
+                    .inverse_transform_point(&nalgebra::Point3::from(r + world_velocity * dt));
+                m * ((next.coords - r) / dt - v) / dt
+            } else {
+                // Hand links move along their joints, not by `v dt`: the continuous forces.
+                -m * (accel
+                    + alpha.cross(&r)
+                    + omega.cross(&omega.cross(&r))
+                    + 2.0 * omega.cross(&v))
+            };
             rb.add_force(to_vector(&force), false);
             let w = from_vector(rb.angvel());
             let inertia = world_inertia(rb);
