@@ -12,7 +12,10 @@
 //! equations of motion are the same, written in another frame.
 //!
 //! Every substep the wrist moves with a constant twist from its current pose to the next
-//! commanded one; the change of twist between substeps is the frame's acceleration.
+//! commanded one; the change of twist between substeps is the frame's acceleration. While the
+//! wrist turns, free objects take their velocity change from the frame's motion itself (exact
+//! for a free body, where the continuous forces integrated explicitly drift), and rapier's reuse
+//! of contact points is off (see [`SimWorld::begin_substep`]).
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
 use rapier3d::prelude::*;
