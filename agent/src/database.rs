@@ -224,7 +224,7 @@ pub fn work_list(
 }
 
 /// `grasp` (object frame) backed off the ground with the object at `rest`
-/// ([`backed_off`](crate::compete::backed_off)); `None` if it cannot be.
+/// ([`crate::compete::backed_off`]); `None` if it cannot be.
 pub fn off_the_ground(
     hand: &[(Isometry3<f64>, CollisionShape)],
     rest: &Isometry3<f64>,
