@@ -101,9 +101,8 @@ impl Simulation {
                 return unstable("a body's position or velocity is not finite".into());
             }
             // Objects by their speed in the world, hand links by theirs relative to the wrist:
-            // in the wrist frame an object at rest metres away moves fast whenever the wrist
-            // turns (a sphere that had rolled away on the ground ended shelf runs as "moving at
-            // 20 m/s").
+            // in the wrist frame an object at rest a few metres away moves fast whenever the
+            // wrist turns.
             let speed = match self.world.objects.iter().position(|o| o.handle == handle) {
                 Some(i) => self.world.object_velocity(i).0.norm(),
                 None => v.norm(),
