@@ -131,6 +131,16 @@ pub struct Twist {
     pub angular: Vector3<f64>,
 }
 
+impl Twist {
+    /// The frame's motion over `dt` at this twist (in the frame's coordinates at its start).
+    fn motion(&self, dt: f64) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            nalgebra::Translation3::from(self.linear * dt),
+            nalgebra::UnitQuaternion::from_scaled_axis(self.angular * dt),
+        )
+    }
+}
+
 pub struct SimWorld {
     pub physics: PhysicsWorld,
     pub config: SimConfig,
@@ -346,12 +356,7 @@ impl SimWorld {
         // and the angular acceleration; the twist changes between substeps.
         let alpha = (twist.angular - self.twist.angular) / dt;
         let accel = (twist.linear - self.twist.linear) / dt + twist.angular.cross(&twist.linear);
-        // The frame's motion over the last substep (as `finish_substep` applied it).
-        let last_motion = Isometry3::from_parts(
-            nalgebra::Translation3::from(self.twist.linear * dt),
-            nalgebra::UnitQuaternion::from_scaled_axis(self.twist.angular * dt),
-        );
-        self.twist = twist;
+        let previous_twist = std::mem::replace(&mut self.twist, twist);
 
         for s in &self.scenery {
             let target = to_pose(&(next_wrist.inverse() * s.world_pose));
@@ -373,6 +378,9 @@ impl SimWorld {
         // (a box slid 45 mm on the ground during a 90° turn of the wrist in the air). While
         // the wrist only translates, stale points see the same velocities and reuse is exact.
         self.physics.integration_parameters.contact_recycling = frame_translates_only;
+        // The frame's motion over the last substep (as `finish_substep` applied it), for the
+        // free objects while the frame turns.
+        let last_motion = (!frame_translates_only).then(|| previous_twist.motion(dt));
         for &(handle, free) in &self.inertial_bodies {
             let rb = &mut self.physics.bodies[handle];
             // Torques are cleared separately from forces in rapier.
@@ -389,7 +397,7 @@ impl SimWorld {
                 rb.add_force(to_vector(&(-m * accel)), false);
                 continue;
             }
-            let force = if free {
+            let force = if let Some(last_motion) = last_motion.filter(|_| free) {
                 // While the frame turns, the continuous fictitious forces integrated with the
                 // step's explicit velocity leave a first-order error: a ball resting on the
                 // ground rolled 3.4 mm during a 90° turn of the wrist. A free body's velocity
@@ -428,11 +436,7 @@ impl SimWorld {
     pub fn finish_substep(&mut self) {
         self.physics.step();
         let dt = self.config.substep;
-        let motion = Isometry3::from_parts(
-            nalgebra::Translation3::from(self.twist.linear * dt),
-            nalgebra::UnitQuaternion::from_scaled_axis(self.twist.angular * dt),
-        );
-        self.wrist *= motion;
+        self.wrist *= self.twist.motion(dt);
         self.time += dt;
         self.update_gravity();
     }
