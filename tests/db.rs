@@ -238,6 +238,49 @@ fn a_build_stores_successes_and_failures() {
     assert_eq!(again["already_done"], items, "{again}");
 }
 
+/// Regression: a single lift trial of the compliant hand is often a lucky one (a stored grasp
+/// of a YCB can held it at 4 of 13 headings), so a build can ask for replicas with the object
+/// turned under the hand and keep only the grasps that held in three in four of them.
+#[test]
+fn robustness_replicas_keep_only_grasps_that_hold_with_the_object_turned() {
+    let db = test_support::scratch_dir("db-robustness").join("robust.sqlite");
+    let summary = build(&db, BUILD, &["--jobs", "2", "--robustness", "2"]);
+    assert_eq!(summary["remaining"], 0, "{summary}");
+    let single = rows(reference());
+    let robust = rows(&db);
+    assert_eq!(single.len(), robust.len());
+    let mut replicated = 0;
+    for (one, many) in single.iter().zip(&robust) {
+        assert_eq!((one.position, one.seed), (many.position, many.seed));
+        if !one.success {
+            // Nothing to replicate: the same trial, the same row.
+            assert_eq!(one, many);
+            continue;
+        }
+        replicated += 1;
+        // The nominal trial and two replicas, each about as long as the nominal one.
+        assert!(
+            many.sim_time_s > 2.5 * one.sim_time_s,
+            "replicas were simulated: {one:?} {many:?}"
+        );
+        assert_eq!(one.object_dz, many.object_dz, "the nominal rise is kept");
+        if !many.success {
+            let why = many.failure.as_deref().unwrap_or_default();
+            assert!(why.contains("of 2 replicas"), "{why}");
+        }
+    }
+    assert!(replicated > 0, "no success to replicate in {single:#?}");
+    assert!(robust.iter().filter(|r| r.success).count() <= replicated);
+    // The replica count is part of the configuration a file is bound to.
+    let other = build_command(&db, BUILD, &["--jobs", "2"])
+        .output()
+        .expect("run agent");
+    assert!(
+        !other.status.success(),
+        "a build without replicas resumed it"
+    );
+}
+
 /// Waits until the build writing `db` has committed at least `count` trials, then returns
 /// how many it had. Panics if the child ends first.
 fn wait_for_trials(child: &mut Child, db: &Path, count: usize) -> usize {

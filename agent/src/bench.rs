@@ -191,6 +191,7 @@ pub fn measure_db(
         max_triangles: None,
         seed: 0,
         trial: TrialParams::default(),
+        robustness: 0,
         sim: SimConfig {
             substep,
             control_step: (0.01 / substep).round().max(1.0) * substep,

@@ -47,8 +47,30 @@ pub struct BuildInputs {
     /// Seeds the planner; the trials' seeds derive from it and each item.
     pub seed: u64,
     pub trial: TrialParams,
+    /// Replicas of each candidate that held, with the object turned about its vertical axis
+    /// (see [`robustness_turns`]); 0 keeps a single trial per candidate.
+    pub robustness: usize,
     pub sim: SimConfig,
     pub rolling: RollingJoints,
+}
+
+/// Turn between successive robustness replicas, rad.
+pub const ROBUSTNESS_STEP: f64 = 0.3;
+
+/// The object's turns of the `count` robustness replicas: ±0.3 rad, ±0.6 rad, … about its
+/// vertical axis through its centre, relative to the hand. A single lift trial of a compliant
+/// hand is often a lucky one: a YCB tomato soup can held by a stored grasp is dropped at 9 of
+/// 13 other headings, because which edge of its faceted hull a finger meets decides the grasp.
+pub fn robustness_turns(count: usize) -> impl Iterator<Item = f64> {
+    (0..count).map(|k| {
+        let magnitude = ROBUSTNESS_STEP * (k / 2 + 1) as f64;
+        if k % 2 == 0 { -magnitude } else { magnitude }
+    })
+}
+
+/// Replicas of `count` that must hold for a candidate to count as a success: three in four.
+pub fn robustness_required(count: usize) -> usize {
+    (3 * count).div_ceil(4)
 }
 
 fn hash_hex(bytes: &[u8]) -> String {
@@ -157,6 +179,12 @@ pub fn config(inputs: &BuildInputs, hand: &HandModel, planner_library: &Path) ->
         "length_unit": inputs.sim.length_unit,
         "contact_frequency": inputs.sim.contact_frequency,
     });
+    // Only when asked for, so that databases built before robustness replicas existed still
+    // match the configuration of a resumed build.
+    let mut trial = trial;
+    if inputs.robustness > 0 {
+        trial["robustness"] = inputs.robustness.into();
+    }
     Ok(DbConfig {
         hand: Identity {
             name: hand.description.name.clone(),
@@ -252,17 +280,55 @@ pub struct Trials<'a> {
 
 impl Trials<'_> {
     /// The trial of one work item: the object at rest on the ground, the hand's grasp frame at
-    /// the candidate.
+    /// the candidate; if it held and robustness replicas are asked for, the replicas too (the
+    /// outcome is then a success only if enough of them held as well, and its simulated and
+    /// wall times are those of all its trials).
     pub fn run(&self, item: &WorkItem, seed: u64) -> std::result::Result<TrialOutcome, String> {
         let object = self
             .objects
             .get(&item.object.name)
             .ok_or_else(|| format!("object {} is not loaded", item.object.name))?;
+        let grasp = object_rest_pose(object) * item_pose(&item.pose);
+        let mut outcome = self.lift(object, grasp, seed)?;
+        let count = self.inputs.robustness;
+        if !outcome.success || count == 0 {
+            return Ok(outcome);
+        }
+        let mut held = 0;
+        for (k, turn) in robustness_turns(count).enumerate() {
+            // The rest pose centres the object's bounding box on the world z axis: turning the
+            // hand about that axis by -turn is turning the object by +turn under the hand.
+            let turned = UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), -turn);
+            let replica = self.lift(object, turned * grasp, seed.wrapping_add(k as u64 + 1))?;
+            held += usize::from(replica.success);
+            outcome.unstable |= replica.unstable;
+            outcome.sim_time_s += replica.sim_time_s;
+            outcome.wall_time_s += replica.wall_time_s;
+        }
+        let required = robustness_required(count);
+        if held < required {
+            outcome.success = false;
+            outcome.failure = Some(format!(
+                "held in {held} of {count} replicas with the object turned by up to {:.1} rad \
+                 ({required} needed)",
+                ROBUSTNESS_STEP * count.div_ceil(2) as f64
+            ));
+        }
+        Ok(outcome)
+    }
+
+    /// One scored lift trial with the hand's grasp frame at `grasp` (world).
+    fn lift(
+        &self,
+        object: &ObjectModel,
+        grasp: Isometry3<f64>,
+        seed: u64,
+    ) -> std::result::Result<TrialOutcome, String> {
         let hand = self.inputs.hand.create().map_err(|e| e.to_string())?;
         let report = run_trial(TrialSetup {
             hand,
             object: Some(object.clone()),
-            grasp_pose: Some(object_rest_pose(object) * item_pose(&item.pose)),
+            grasp_pose: Some(grasp),
             params: TrialParams {
                 seed,
                 ..self.inputs.trial.clone()
@@ -407,7 +473,7 @@ pub fn grasps_of(store: &Store, object: &ObjectModel) -> Result<Vec<grasp_db::Tr
         .collect();
     if exact.is_empty() && !records.is_empty() {
         tracing::warn!(
-            "{}: the database's grasps of '{}' are of another model of it (content hash differs); using them",
+            "{}: the database's grasps of '{}' are of another model of it (another mesh, mass or friction: a scene that sets its objects' mass needs a database built with the same `--mass`); using them",
             store.path().display(),
             object.name
         );
@@ -443,5 +509,19 @@ impl GraspSource for DbGrasps {
             grasps.extend(fallback.grasps(object, pose)?);
         }
         Ok(grasps)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn replicas_turn_the_object_both_ways_in_growing_steps() {
+        let turns: Vec<f64> = robustness_turns(4).collect();
+        assert_eq!(turns, [-0.3, 0.3, -0.6, 0.6]);
+        assert_eq!(robustness_turns(0).count(), 0);
+        // Three in four, rounded up.
+        assert_eq!([1, 2, 3, 4, 8].map(robustness_required), [1, 2, 3, 3, 6]);
     }
 }

@@ -119,13 +119,20 @@ struct DbBuildArgs {
     /// Objects: `builtin`, dataset directories (YCB or APC layout), or object files; repeatable.
     #[arg(long, default_value = "builtin", num_args = 1..)]
     objects: Vec<String>,
-    /// Mass of bare mesh objects, kg.
+    /// Mass of every object, kg (required for bare meshes; URDF and built-in objects keep their
+    /// own without it). Build with the mass the scenes give their objects (`--mass 0.5` for the
+    /// shelf, the competition's 0.5 kg), or the database's grasps are of other models.
     #[arg(long)]
     mass: Option<f64>,
     /// Simplify object meshes above this many triangles (quadric edge collapse) before
     /// planning.
     #[arg(long = "max-triangles")]
     max_triangles: Option<usize>,
+    /// Robustness replicas: a candidate that held is tried again this many times with the
+    /// object turned under the hand (±0.3 rad, ±0.6 rad, ...), and stored as a success only if
+    /// it held in three in four of them as well. 0: one trial per candidate.
+    #[arg(long, default_value_t = 0)]
+    robustness: usize,
     /// Worker threads (default: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
@@ -401,7 +408,8 @@ struct TrialArgs {
     /// or `none` for free closing in the air.
     #[arg(long)]
     object: String,
-    /// Mass of a bare mesh object, kg.
+    /// Mass of the object, kg (required for a bare mesh; replaces a URDF or built-in object's
+    /// own).
     #[arg(long, allow_negative_numbers = true)]
     mass: Option<f64>,
     /// World pose of the hand's grasp frame, x,y,z,roll,pitch,yaw (m, rad). Default: a top grasp
@@ -723,6 +731,7 @@ fn db(command: &DbCommand) -> Result<ExitCode> {
                 max_triangles: args.max_triangles,
                 seed: args.seed,
                 trial: TrialParams::default(),
+                robustness: args.robustness,
                 sim,
                 rolling: args.sim.rolling_joints,
             };
