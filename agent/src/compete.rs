@@ -859,7 +859,13 @@ fn pick(
         agent.move_wrist(clear)?;
         agent.move_grasp_frame(stage)?;
         agent.event("approach", "into the shelf")?;
-        agent.move_grasp_frame(Isometry3::translation(0.0, 0.0, RAISE) * grasp)?;
+        // Guarded: the way in is checked against the scenery only, and a tall object in it
+        // would be crushed between the wrist and the shelf's walls.
+        if agent.approach_grasp_frame(Isometry3::translation(0.0, 0.0, RAISE) * grasp)? {
+            agent.event("blocked", "the way into the shelf; backing out")?;
+            agent.move_grasp_frame(stage)?;
+            return Ok(false);
+        }
         agent.event("lower", "to the grasp")?;
         agent.approach_grasp_frame(grasp)?;
     } else {
