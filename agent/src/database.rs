@@ -59,8 +59,8 @@ pub const ROBUSTNESS_STEP: f64 = 0.3;
 
 /// The object's turns of the `count` robustness replicas: ±0.3 rad, ±0.6 rad, … about its
 /// vertical axis through its centre, relative to the hand. A single lift trial of a compliant
-/// hand is often a lucky one: a YCB tomato soup can held by a stored grasp is dropped at 9 of
-/// 13 other headings, because which edge of its faceted hull a finger meets decides the grasp.
+/// hand is often a lucky one: a YCB tomato soup can held by a stored grasp was dropped at 9 of
+/// 13 headings 0.5 rad apart, where the fingertips first met it deciding the grasp.
 pub fn robustness_turns(count: usize) -> impl Iterator<Item = f64> {
     (0..count).map(|k| {
         let magnitude = ROBUSTNESS_STEP * (k / 2 + 1) as f64;
@@ -281,8 +281,8 @@ pub struct Trials<'a> {
 impl Trials<'_> {
     /// The trial of one work item: the object at rest on the ground, the hand's grasp frame at
     /// the candidate; if it held and robustness replicas are asked for, the replicas too (the
-    /// outcome is then a success only if enough of them held as well, and its simulated and
-    /// wall times are those of all its trials).
+    /// outcome is then a success only if enough of them held as well, unstable if any of its
+    /// trials was, and its simulated and wall times are those of all its trials).
     pub fn run(&self, item: &WorkItem, seed: u64) -> std::result::Result<TrialOutcome, String> {
         let object = self
             .objects
