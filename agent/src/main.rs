@@ -80,7 +80,7 @@ enum Command {
 enum DbCommand {
     /// Simulate every candidate grasp of every object (close, lift 0.2 m over 1 s, check the
     /// rise) and store the outcomes. Resumes where an interrupted build stopped.
-    Build(DbBuildArgs),
+    Build(Box<DbBuildArgs>),
     /// Merge the shard files of one build into one database.
     Merge {
         /// The merged database (must not exist).
