@@ -114,6 +114,37 @@ fn a_grasp_database_drives_the_agent_and_must_match_the_hand() {
         "compete", "--scene", "single", "--hand", "softhand", "--db", db, "--json",
     ]));
     assert_eq!(report["runs"][0]["score"].as_f64(), Some(1.0), "{report}");
+    // Several databases: each one's grasps of an object in turn. One without the box passes
+    // it on to the next, so the run is the same as with the box's database alone.
+    let other = dir.join("cylinder.sqlite");
+    let other = other.to_str().unwrap();
+    let built = agent(&[
+        "db",
+        "build",
+        "--db",
+        other,
+        "--hand",
+        "softhand",
+        "--planner",
+        "mvbb",
+        "--planner-params",
+        r#"{"per_box":2}"#,
+        "--objects",
+        "cylinder",
+        "--jobs",
+        "2",
+        "--progress",
+        "quiet",
+    ]);
+    assert!(
+        built.status.success(),
+        "{}",
+        String::from_utf8_lossy(&built.stderr)
+    );
+    let chained = json(&agent(&[
+        "compete", "--scene", "single", "--hand", "softhand", "--db", other, "--db", db, "--json",
+    ]));
+    assert_eq!(outcomes(&chained), outcomes(&report), "{chained}");
     let wrong = agent(&[
         "compete", "--scene", "single", "--hand", "reflex", "--db", db, "--json",
     ]);

@@ -944,9 +944,9 @@ fn play_one(
         rolling,
     )?;
     let (planner, with_db) = split_planner(entry);
-    let db = if with_db { hand.db.as_deref() } else { None };
+    let databases = if with_db { hand.db.as_slice() } else { &[] };
     let in_shelf = instance.file.shelf.is_some();
-    let mut grasps = grasp_source(planner, plugin_dirs, &model, in_shelf, seed, db)?;
+    let mut grasps = grasp_source(planner, plugin_dirs, &model, in_shelf, seed, databases)?;
     run_competition(RunSetup {
         scene: instance,
         hand: emulator,

@@ -951,7 +951,7 @@ pub fn grasp_source(
     model: &HandModel,
     in_shelf: bool,
     seed: u64,
-    db: Option<&std::path::Path>,
+    databases: &[PathBuf],
 ) -> Result<Box<dyn GraspSource>> {
     let fallback: Box<dyn GraspSource> = match planner {
         "top" => Box::new(TopGrasp {
@@ -975,13 +975,15 @@ pub fn grasp_source(
             seed,
         }),
     };
-    match db {
-        Some(path) => Ok(Box::new(crate::database::DbGrasps {
+    // The first database's grasps, then the next one's, ..., then the fallback's.
+    let mut source = fallback;
+    for path in databases.iter().rev() {
+        source = Box::new(crate::database::DbGrasps {
             store: open_db_for(path, &model.description.name)?,
-            fallback: Some(fallback),
-        })),
-        None => Ok(fallback),
+            fallback: Some(source),
+        });
     }
+    Ok(source)
 }
 
 /// Opens a grasp database and checks it was built for `hand`.

@@ -323,9 +323,10 @@ struct CompeteArgs {
     #[arg(long, default_value = "top")]
     planner: String,
     /// Take grasps from this grasp database (built with `agent db build` for the same hand),
-    /// filtered online against the scene; objects it does not hold fall back to --planner.
+    /// filtered online against the scene; repeatable: each database's grasps of an object in
+    /// the order given, then --planner's.
     #[arg(long, value_name = "FILE")]
-    db: Option<PathBuf>,
+    db: Vec<PathBuf>,
     /// Replace the scene's object set (a dataset directory, or `builtin`).
     #[arg(long, value_name = "DIR")]
     objects: Option<String>,
@@ -634,7 +635,7 @@ fn compete(args: &CompeteArgs) -> Result<ExitCode> {
             &model,
             scene.shelf.is_some(),
             seed,
-            args.db.as_deref(),
+            &args.db,
         )?;
         let log = args.log_dir.as_ref().map(|d| {
             d.join(format!(
