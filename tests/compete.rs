@@ -145,6 +145,7 @@ fn a_grasp_database_drives_the_agent_and_must_match_the_hand() {
         "compete", "--scene", "single", "--hand", "softhand", "--db", other, "--db", db, "--json",
     ]));
     assert_eq!(outcomes(&chained), outcomes(&report), "{chained}");
+    assert_eq!(chained["runs"][0]["grasps"], "db:mvbb+db:mvbb+top");
     let wrong = agent(&[
         "compete", "--scene", "single", "--hand", "reflex", "--db", db, "--json",
     ]);

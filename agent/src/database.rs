@@ -493,7 +493,13 @@ pub struct DbGrasps {
 
 impl GraspSource for DbGrasps {
     fn name(&self) -> String {
-        format!("db:{}", self.store.config().planner.name)
+        // The chain it stands for: this database, then its fallback (another database or a
+        // planner), as `db:mvbb+top`.
+        let planner = &self.store.config().planner.name;
+        match &self.fallback {
+            Some(next) => format!("db:{planner}+{}", next.name()),
+            None => format!("db:{planner}"),
+        }
     }
 
     fn grasps(
