@@ -14,6 +14,8 @@ use crate::settings::Settings;
 
 /// The random stream of the yaws.
 const YAW_STREAM: u64 = 0x746f_7064_6f77_6e00;
+/// The random stream of the offsets (its own, so that the yaws do not depend on `offset`).
+const OFFSET_STREAM: u64 = 0x746f_7064_6f77_6e01;
 
 /// The top-down planner (see the crate documentation). Its parameters are [`Settings`];
 /// those given when it is created are the defaults of its requests.
@@ -50,11 +52,19 @@ impl Planner for TopDownPlanner {
         let reference = perpendicular(&z);
 
         let mut rng = SplitMix64::for_stream(request.seed, YAW_STREAM);
+        let mut offsets = SplitMix64::for_stream(request.seed, OFFSET_STREAM);
         let mut next_rank = 0;
         let candidates = (0..settings.candidates)
             .map(|_| {
                 let x = turned_about(&z, &reference, rng.uniform(0.0, TAU));
-                let pose = grasp_frame(origin, x, z.into_inner());
+                let shift = if settings.offset > 0.0 {
+                    // Uniform over the disc: the radius goes as the square root.
+                    let r = settings.offset * offsets.uniform(0.0, 1.0).sqrt();
+                    turned_about(&z, &reference, offsets.uniform(0.0, TAU)) * r
+                } else {
+                    nalgebra::Vector3::zeros()
+                };
+                let pose = grasp_frame(origin + shift, x, z.into_inner());
                 let collision_free = !valid.collisions.collides(&pose);
                 let rank = collision_free.then(|| {
                     next_rank += 1;

@@ -14,6 +14,7 @@ const MAX_CANDIDATES: usize = 100_000;
 /// |---|---|---|---|
 /// | `candidates` | 40 | [1, 100000] | candidates, each with its own random yaw |
 /// | `clearance` | 0.005 | [0, 0.1] m | gap between the palm and the object's extent against the approach |
+/// | `offset` | 0 | [0, 0.2] m | largest shift of a candidate across the approach from over the object's centroid (uniform over a disc) |
 ///
 /// Unknown names are an error.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,6 +23,8 @@ pub struct Settings {
     pub candidates: usize,
     /// Palm-to-object gap along the approach, m.
     pub clearance: f64,
+    /// Largest shift of a candidate across the approach, m.
+    pub offset: f64,
 }
 
 impl Default for Settings {
@@ -29,6 +32,7 @@ impl Default for Settings {
         Self {
             candidates: 40,
             clearance: 0.005,
+            offset: 0.0,
         }
     }
 }
@@ -39,7 +43,7 @@ impl Settings {
     /// # Errors
     /// An unknown name, a wrong type or a value out of range.
     pub fn overridden_by(&self, map: &Map<String, Value>) -> Result<Self, PlannerError> {
-        let p = Params::new(map, &["candidates", "clearance"])?;
+        let p = Params::new(map, &["candidates", "clearance", "offset"])?;
         Ok(Self {
             candidates: check(
                 "candidates",
@@ -52,6 +56,12 @@ impl Settings {
                 p.number("clearance", self.clearance)?,
                 |c| (0.0..=0.1).contains(&c),
                 "must lie in [0, 0.1] m",
+            )?,
+            offset: check(
+                "offset",
+                p.number("offset", self.offset)?,
+                |o| (0.0..=0.2).contains(&o),
+                "must lie in [0, 0.2] m",
             )?,
         })
     }

@@ -50,6 +50,25 @@ fn candidates_hover_over_the_centroid_with_random_yaws() {
 }
 
 #[test]
+fn offsets_shift_candidates_across_the_approach_within_the_disc() {
+    let centred = plan(&small_box()).unwrap();
+    let mut shifted_request = small_box();
+    shifted_request.params = json!({"offset": 0.02}).as_object().unwrap().clone();
+    let shifted = plan(&shifted_request).unwrap();
+    let mut largest: f64 = 0.0;
+    for (c, s) in centred.candidates.iter().zip(&shifted.candidates) {
+        let (c, s) = (isometry(&c.pose), isometry(&s.pose));
+        // The same yaw and height; only the position across the approach differs.
+        assert!(c.rotation.angle_to(&s.rotation) < 1e-12);
+        let d = s.translation.vector - c.translation.vector;
+        assert!(d.z.abs() < 1e-12, "{d}");
+        assert!(d.xy().norm() <= 0.02 + 1e-12, "{d}");
+        largest = largest.max(d.xy().norm());
+    }
+    assert!(largest > 0.01, "the shifts fill the disc: largest {largest}");
+}
+
+#[test]
 fn the_approach_need_not_be_vertical() {
     let mut request = small_box();
     let approach = Vector3::new(1.0, 0.0, -1.0).normalize();
@@ -95,6 +114,8 @@ fn bad_input_is_a_clear_error() {
             ("candidates", json!(-3)),
             ("clearance", json!(-0.001)),
             ("clearance", json!("far")),
+            ("offset", json!(-0.01)),
+            ("offset", json!(0.5)),
             ("t", json!(0.9)),
         ],
     );
