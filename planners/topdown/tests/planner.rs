@@ -65,7 +65,10 @@ fn offsets_shift_candidates_across_the_approach_within_the_disc() {
         assert!(d.xy().norm() <= 0.02 + 1e-12, "{d}");
         largest = largest.max(d.xy().norm());
     }
-    assert!(largest > 0.01, "the shifts fill the disc: largest {largest}");
+    assert!(
+        largest > 0.01,
+        "the shifts fill the disc: largest {largest}"
+    );
 }
 
 #[test]
