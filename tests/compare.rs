@@ -146,3 +146,55 @@ fn compare_checks_everything_before_running() {
         assert!(started.elapsed().as_secs() < 30);
     }
 }
+
+/// A hand may have several databases (chained, as `agent compete --db A --db B`); every one
+/// is checked before the first run.
+#[test]
+fn every_database_of_a_hand_is_checked_before_running() {
+    let dir = test_support::scratch_dir("compare-dbs");
+    let db = dir.join("box.sqlite");
+    let built = agent(&[
+        "db",
+        "build",
+        "--db",
+        db.to_str().unwrap(),
+        "--hand",
+        "softhand",
+        "--planner",
+        "mvbb",
+        "--planner-params",
+        r#"{"per_box":2}"#,
+        "--objects",
+        "box",
+        "--progress",
+        "quiet",
+    ]);
+    assert!(
+        built.status.success(),
+        "{}",
+        String::from_utf8_lossy(&built.stderr)
+    );
+    let out = dir.join("out");
+    let first = format!("softhand={}", db.display());
+    let second = format!("softhand={}", dir.join("missing.sqlite").display());
+    let o = agent(&[
+        "compare",
+        "--out",
+        out.to_str().unwrap(),
+        "--hands",
+        "softhand",
+        "--planners",
+        "db",
+        "--scenes",
+        "single",
+        "--db",
+        &first,
+        "--db",
+        &second,
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("missing.sqlite"), "{err}");
+    assert!(!err.contains("[1/"), "a run started: {err}");
+    assert!(!out.exists());
+}

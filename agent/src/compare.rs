@@ -53,7 +53,8 @@ pub struct CompareArgs {
     #[arg(long, value_name = "DIR")]
     pub objects: Option<String>,
     /// Grasp database of a hand, as HAND=FILE (built with `agent db build` for that hand);
-    /// repeatable. Used by the `db` and `db:PLANNER` grasp sources.
+    /// repeatable, also for one hand (its databases' grasps in the order given, as `agent
+    /// compete --db A --db B`). Used by the `db` and `db:PLANNER` grasp sources.
     #[arg(long, value_name = "HAND=FILE")]
     pub db: Vec<String>,
     /// Write one MCAP log per run into this directory.
@@ -672,7 +673,7 @@ type CellRuns = (Vec<RunRecord>, Vec<RunError>);
 struct HandEntry {
     label: String,
     request: HandRequest,
-    db: Option<PathBuf>,
+    databases: Vec<PathBuf>,
 }
 
 struct SceneEntry {
@@ -698,7 +699,7 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     sim.validate()
         .map_err(|e| AgentError::invalid("simulation settings", e))?;
 
-    let mut dbs: BTreeMap<String, PathBuf> = BTreeMap::new();
+    let mut dbs: BTreeMap<String, Vec<PathBuf>> = BTreeMap::new();
     for entry in &args.db {
         let (hand, file) = entry
             .split_once('=')
@@ -709,12 +710,9 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
                 format!("'{hand}' is not one of --hands ({})", args.hands.join(", ")),
             ));
         }
-        if dbs.insert(hand.to_string(), PathBuf::from(file)).is_some() {
-            return Err(AgentError::invalid(
-                "--db",
-                format!("two databases for '{hand}'"),
-            ));
-        }
+        dbs.entry(hand.to_string())
+            .or_default()
+            .push(PathBuf::from(file));
     }
     let uses_db = args.planners.iter().any(|p| split_planner(p).1);
     if !uses_db && !dbs.is_empty() {
@@ -732,23 +730,20 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
             hand_api::HandEmulator::description(emulator.as_ref()),
             args.rolling_joints,
         )?;
-        let db = dbs.get(name).cloned();
-        match &db {
-            Some(path) => {
-                open_db_for(path, &model.description.name)?;
-            }
-            None if uses_db => {
-                return Err(AgentError::invalid(
-                    "--db",
-                    format!("the `db` grasp source needs --db {name}=FILE"),
-                ));
-            }
-            None => {}
+        let databases = dbs.get(name).cloned().unwrap_or_default();
+        for path in &databases {
+            open_db_for(path, &model.description.name)?;
+        }
+        if databases.is_empty() && uses_db {
+            return Err(AgentError::invalid(
+                "--db",
+                format!("the `db` grasp source needs --db {name}=FILE"),
+            ));
         }
         hands.push(HandEntry {
             label: name.clone(),
             request,
-            db,
+            databases,
         });
     }
 
@@ -944,7 +939,11 @@ fn play_one(
         rolling,
     )?;
     let (planner, with_db) = split_planner(entry);
-    let databases = if with_db { hand.db.as_slice() } else { &[] };
+    let databases = if with_db {
+        hand.databases.as_slice()
+    } else {
+        &[]
+    };
     let in_shelf = instance.file.shelf.is_some();
     let mut grasps = grasp_source(planner, plugin_dirs, &model, in_shelf, seed, databases)?;
     run_competition(RunSetup {
