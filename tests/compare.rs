@@ -153,27 +153,7 @@ fn compare_checks_everything_before_running() {
 fn every_database_of_a_hand_is_checked_before_running() {
     let dir = test_support::scratch_dir("compare-dbs");
     let db = dir.join("box.sqlite");
-    let built = agent(&[
-        "db",
-        "build",
-        "--db",
-        db.to_str().unwrap(),
-        "--hand",
-        "softhand",
-        "--planner",
-        "mvbb",
-        "--planner-params",
-        r#"{"per_box":2}"#,
-        "--objects",
-        "box",
-        "--progress",
-        "quiet",
-    ]);
-    assert!(
-        built.status.success(),
-        "{}",
-        String::from_utf8_lossy(&built.stderr)
-    );
+    test_support::build_softhand_database(env!("CARGO_BIN_EXE_agent"), &db, "box", 2);
     let out = dir.join("out");
     let first = format!("softhand={}", db.display());
     let second = format!("softhand={}", dir.join("missing.sqlite").display());

@@ -82,39 +82,11 @@ fn balls_replay_and_score_with_the_robotiq_hand() {
     assert!(Path::new(log).is_file(), "{log}");
 }
 
-/// Builds a SoftHand MVBB grasp database of one built-in object with `per_box` candidates.
-fn build_database(path: &std::path::Path, object: &str, per_box: usize) {
-    let params = format!(r#"{{"per_box":{per_box}}}"#);
-    let built = agent(&[
-        "db",
-        "build",
-        "--db",
-        path.to_str().unwrap(),
-        "--hand",
-        "softhand",
-        "--planner",
-        "mvbb",
-        "--planner-params",
-        &params,
-        "--objects",
-        object,
-        "--jobs",
-        "2",
-        "--progress",
-        "quiet",
-    ]);
-    assert!(
-        built.status.success(),
-        "{}",
-        String::from_utf8_lossy(&built.stderr)
-    );
-}
-
 #[test]
 fn a_grasp_database_drives_the_agent_and_must_match_the_hand() {
     let dir = test_support::scratch_dir("compete-db");
     let db = dir.join("box.sqlite");
-    build_database(&db, "box", 6);
+    test_support::build_softhand_database(env!("CARGO_BIN_EXE_agent"), &db, "box", 6);
     let db = db.to_str().unwrap();
     let report = json(&agent(&[
         "compete", "--scene", "single", "--hand", "softhand", "--db", db, "--json",
@@ -123,7 +95,7 @@ fn a_grasp_database_drives_the_agent_and_must_match_the_hand() {
     // Several databases: each one's grasps of an object in turn. One without the box passes
     // it on to the next, so the run is the same as with the box's database alone.
     let other = dir.join("cylinder.sqlite");
-    build_database(&other, "cylinder", 2);
+    test_support::build_softhand_database(env!("CARGO_BIN_EXE_agent"), &other, "cylinder", 2);
     let other = other.to_str().unwrap();
     let chained = json(&agent(&[
         "compete", "--scene", "single", "--hand", "softhand", "--db", other, "--db", db, "--json",

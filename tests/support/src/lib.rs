@@ -113,6 +113,39 @@ pub fn run_agent(bin: &str, args: &[&str]) -> std::process::Output {
         .expect("run agent")
 }
 
+/// Builds a SoftHand grasp database of one built-in `object` at `path` with `bin` (as in
+/// [`run_agent`]): MVBB candidates, `per_box` of them on each box, 2 jobs. Panics if the build
+/// fails.
+pub fn build_softhand_database(bin: &str, path: &Path, object: &str, per_box: usize) {
+    let params = format!(r#"{{"per_box":{per_box}}}"#);
+    let built = run_agent(
+        bin,
+        &[
+            "db",
+            "build",
+            "--db",
+            path.to_str().expect("UTF-8 path"),
+            "--hand",
+            "softhand",
+            "--planner",
+            "mvbb",
+            "--planner-params",
+            &params,
+            "--objects",
+            object,
+            "--jobs",
+            "2",
+            "--progress",
+            "quiet",
+        ],
+    );
+    assert!(
+        built.status.success(),
+        "{}",
+        String::from_utf8_lossy(&built.stderr)
+    );
+}
+
 /// Asserts a clean failure of a user mistake: exit code 1, no panic, and an `error:` line that
 /// mentions every string of `must_contain`. Returns the line.
 pub fn assert_clean_error(o: &std::process::Output, must_contain: &[&str]) -> String {
