@@ -170,7 +170,7 @@ pub fn config(inputs: &BuildInputs, hand: &HandModel, planner_library: &Path) ->
         "parameters": inputs.hand.parameters,
         "rolling_joints": inputs.rolling,
     });
-    let trial = serde_json::json!({
+    let mut trial = serde_json::json!({
         "trial": inputs.trial,
         "max_triangles": inputs.max_triangles,
         "substep": inputs.sim.substep,
@@ -181,7 +181,6 @@ pub fn config(inputs: &BuildInputs, hand: &HandModel, planner_library: &Path) ->
     });
     // Only when asked for, so that databases built before robustness replicas existed still
     // match the configuration of a resumed build.
-    let mut trial = trial;
     if inputs.robustness > 0 {
         trial["robustness"] = inputs.robustness.into();
     }
