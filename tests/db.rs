@@ -579,11 +579,17 @@ fn queries_return_only_grasps_whose_open_hand_clears_a_wall() {
             .collect();
         for g in grasps {
             let world = isometry(&pose_of(&g["world_pose"]));
-            let expected = placed.pose * isometry(&pose_of(&g["pose"]));
+            // Where compete goes: the stored grasp on the placed object, moved back along its
+            // approach as far as the open hand needed.
+            let back_off = g["back_off"].as_f64().unwrap();
+            assert!((0.0..=0.2).contains(&back_off), "{g}");
+            let expected = placed.pose
+                * isometry(&pose_of(&g["pose"]))
+                * Translation3::new(0.0, 0.0, -back_off);
             assert!(
                 (world.translation.vector - expected.translation.vector).norm() < 1e-9
                     && world.rotation.angle_to(&expected.rotation) < 1e-9,
-                "world_pose is the object's pose times the grasp: {g}"
+                "world_pose is the object's pose times the grasp, backed off: {g}"
             );
             assert!(
                 !collides(&world, &environment),

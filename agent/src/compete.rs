@@ -369,7 +369,7 @@ impl Agent<'_> {
         })
     }
 
-    /// Whether the open hand with its grasp frame at `grasp` overlaps the scenery.
+    /// The centre of mass of object `i` in the world.
     fn object_centre(&self, i: usize) -> Vector3<f64> {
         self.sim.world.object_com(i)
     }
@@ -466,7 +466,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
             .map_err(|e| AgentError::invalid("scene", e))?;
     }
     let hand_shapes = open_hand_shapes(&model);
-    let max_back_off = model.reach_along_approach().max(MAX_BACK_OFF);
+    let max_back_off = max_back_off(&model);
     let open = model.description.open_command.clone();
     let closed = model.description.command_at(1.0);
     let grasp_frame = model.grasp_frame;
@@ -730,13 +730,38 @@ fn comes_from_below(grasp: &Isometry3<f64>) -> bool {
     (grasp.rotation * Vector3::z()).z > MAX_UPWARD_APPROACH
 }
 
-/// A grasp made usable: not from below, the open hand clear of the scenery at it and on its
-/// way in, backed off along its approach if need be.
-fn reachable(agent: &Agent<'_>, grasp: &Isometry3<f64>, in_shelf: bool) -> Option<Isometry3<f64>> {
+/// A grasp made usable: not from below, the open hand (`hand`, shapes in its grasp frame)
+/// clear of the scenery at it and on its way in, backed off along its approach if need be
+/// ([`backed_off`]). The one filter of `agent compete` and `agent db query`.
+pub fn usable_grasp(
+    hand: &[(Isometry3<f64>, CollisionShape)],
+    grasp: &Isometry3<f64>,
+    scenery: &[SceneryPart],
+    approach_distance: f64,
+    in_shelf: bool,
+    max_back_off: f64,
+) -> Option<Isometry3<f64>> {
     if comes_from_below(grasp) {
         return None;
     }
     backed_off(
+        hand,
+        grasp,
+        scenery,
+        approach_distance,
+        in_shelf,
+        max_back_off,
+    )
+}
+
+/// How far [`usable_grasp`] may back a grasp of `model` off: the open hand's reach beyond its
+/// grasp frame, at least [`MAX_BACK_OFF`].
+pub fn max_back_off(model: &HandModel) -> f64 {
+    model.reach_along_approach().max(MAX_BACK_OFF)
+}
+
+fn reachable(agent: &Agent<'_>, grasp: &Isometry3<f64>, in_shelf: bool) -> Option<Isometry3<f64>> {
+    usable_grasp(
         &agent.hand_shapes,
         grasp,
         &agent.environment,
@@ -1020,5 +1045,30 @@ mod tests {
         assert!(!comes_from_below(&turned(FRAC_PI_2 - 0.1)));
         assert!(comes_from_below(&turned(0.0)));
         assert!(comes_from_below(&turned(0.5)));
+    }
+
+    #[test]
+    fn usable_grasps_are_backed_off_the_ground_and_never_from_below() {
+        // A "hand" of one 2 cm cube whose far face is 3 cm beyond the grasp frame along the
+        // approach: from above with the grasp frame 1 cm over the ground it is 2 cm into it.
+        let hand = [(
+            Isometry3::translation(0.0, 0.0, 0.02),
+            CollisionShape::Cuboid {
+                half_extents: Vector3::new(0.01, 0.01, 0.01),
+            },
+        )];
+        let ground = [SceneryPart::ground(0.5)];
+        let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI);
+        let from_above = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.01), down);
+        let usable = usable_grasp(&hand, &from_above, &ground, 0.1, false, 0.05)
+            .expect("backed off the ground");
+        let back = usable.translation.z - from_above.translation.z;
+        assert!((0.0199..=0.022).contains(&back), "backed off {back} m");
+        assert!(usable.rotation.angle_to(&down) < 1e-12);
+        // Too deep for the back-off allowed.
+        assert!(usable_grasp(&hand, &from_above, &ground, 0.1, false, 0.01).is_none());
+        // From below, even in free space.
+        let from_below = Isometry3::translation(0.0, 0.0, 1.0);
+        assert!(usable_grasp(&hand, &from_below, &ground, 0.1, false, 0.05).is_none());
     }
 }

@@ -20,7 +20,7 @@ use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use sha2::{Digest, Sha256};
 
 use crate::compete::{
-    GraspSource, MAX_BACK_OFF, RunParams, backed_off, clears_scenery, open_hand_shapes,
+    GraspSource, MAX_BACK_OFF, RunParams, backed_off, max_back_off, open_hand_shapes, usable_grasp,
 };
 use crate::error::{AgentError, Result};
 use crate::hand_model::{HandModel, RollingJoints};
@@ -422,12 +422,16 @@ pub struct FilteredGrasp {
     pub object_dz: f64,
     /// The grasp frame in the object frame: x, y, z, qx, qy, qz, qw.
     pub pose: [f64; 7],
-    /// The grasp frame in the world, for the object at the queried pose.
+    /// Where `agent compete` puts the grasp frame in the world, for the object at the queried
+    /// pose: the stored grasp, backed off along its approach by `back_off`.
     pub world_pose: [f64; 7],
+    /// How far the grasp was moved back along its approach for the open hand to clear the
+    /// scenery, m.
+    pub back_off: f64,
 }
 
 /// The online filter (paper section 7.2): the successful grasps of an object at `object_pose`
-/// whose open hand clears the scenery on its approach ([`clears_scenery`]), best first.
+/// that `agent compete` can use there ([`usable_grasp`]), best first.
 pub fn filter_grasps(
     records: &[grasp_db::TrialRecord],
     hand: &HandModel,
@@ -437,18 +441,21 @@ pub fn filter_grasps(
 ) -> Vec<FilteredGrasp> {
     let shapes = open_hand_shapes(hand);
     let approach = RunParams::default().approach_distance;
+    let max_back_off = max_back_off(hand);
     records
         .iter()
         .filter(|r| r.outcome.success)
         .filter_map(|r| {
-            let world = object_pose * item_pose(&r.item.pose);
-            clears_scenery(&shapes, &world, scenery, approach, in_shelf).then(|| FilteredGrasp {
+            let stored = object_pose * item_pose(&r.item.pose);
+            let usable = usable_grasp(&shapes, &stored, scenery, approach, in_shelf, max_back_off)?;
+            Some(FilteredGrasp {
                 candidate: r.item.candidate,
                 box_index: r.item.box_index,
                 variation: r.item.variation,
                 object_dz: r.outcome.object_dz,
                 pose: r.item.pose,
-                world_pose: pose_array(&world),
+                world_pose: pose_array(&usable),
+                back_off: (usable.translation.vector - stored.translation.vector).norm(),
             })
         })
         .collect()

@@ -898,15 +898,20 @@ fn db_query(args: &DbQueryArgs) -> Result<ExitCode> {
         );
     } else {
         out!(
-            "{}: {} of {} stored successful grasps clear the scenery",
+            "{}: {} of {} stored successful grasps are usable here",
             object.name,
             grasps.len(),
             records.len()
         );
         for g in &grasps {
             let p = g.world_pose;
+            let backed = if g.back_off > 0.0 {
+                format!("  backed off {:.3} m", g.back_off)
+            } else {
+                String::new()
+            };
             out!(
-                "  candidate {:>4}  rise {:.3} m  at ({:.3}, {:.3}, {:.3})",
+                "  candidate {:>4}  rise {:.3} m  at ({:.3}, {:.3}, {:.3}){backed}",
                 g.candidate,
                 g.object_dz,
                 p[0],
