@@ -218,13 +218,8 @@ struct Agent<'a> {
     grasp_frame: Isometry3<f64>,
     open: Vec<f64>,
     closed: Vec<f64>,
-    /// Open-hand collision shapes in the grasp frame, for the scenery filter.
-    hand_shapes: Vec<(Isometry3<f64>, CollisionShape)>,
-    /// Furthest a grasp is backed off to clear the scenery: the open hand's reach beyond its
-    /// grasp frame, at least [`MAX_BACK_OFF`].
-    max_back_off: f64,
-    /// What the hand must not hit: the scenery and the ground.
-    environment: Vec<SceneryPart>,
+    /// Which grasps the hand can use in this scene.
+    filter: GraspFilter,
 }
 
 fn min_jerk(s: f64) -> f64 {
@@ -465,8 +460,12 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
             .add_object(&o.model, o.pose)
             .map_err(|e| AgentError::invalid("scene", e))?;
     }
-    let hand_shapes = open_hand_shapes(&model);
-    let max_back_off = max_back_off(&model);
+    let filter = GraspFilter::new(
+        &model,
+        scene.environment(),
+        params.approach_distance,
+        scene.file.shelf.is_some(),
+    );
     let open = model.description.open_command.clone();
     let closed = model.description.command_at(1.0);
     let grasp_frame = model.grasp_frame;
@@ -505,9 +504,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         grasp_frame,
         open,
         closed,
-        hand_shapes,
-        max_back_off,
-        environment: scene.environment(),
+        filter,
     };
     let n = scene.objects.len();
     let mut attempts = vec![0usize; n];
@@ -640,7 +637,7 @@ fn play(
             // The next usable grasp: the ones before it have failed.
             let Some(grasp) = candidates
                 .into_iter()
-                .filter_map(|g| reachable(agent, &g, in_shelf))
+                .filter_map(|g| agent.filter.usable(&g))
                 .nth(tried)
             else {
                 agent.event(
@@ -730,45 +727,54 @@ fn comes_from_below(grasp: &Isometry3<f64>) -> bool {
     (grasp.rotation * Vector3::z()).z > MAX_UPWARD_APPROACH
 }
 
-/// A grasp made usable: not from below, the open hand (`hand`, shapes in its grasp frame)
-/// clear of the scenery at it and on its way in, backed off along its approach if need be
-/// ([`backed_off`]). The one filter of `agent compete` and `agent db query`.
-pub fn usable_grasp(
-    hand: &[(Isometry3<f64>, CollisionShape)],
-    grasp: &Isometry3<f64>,
-    scenery: &[SceneryPart],
-    approach_distance: f64,
-    in_shelf: bool,
-    max_back_off: f64,
-) -> Option<Isometry3<f64>> {
-    if comes_from_below(grasp) {
-        return None;
+/// Which grasps a hand can use in a scene: the one filter of `agent compete` and `agent db
+/// query`.
+pub struct GraspFilter {
+    /// Open-hand collision shapes in the grasp frame.
+    pub hand: Vec<(Isometry3<f64>, CollisionShape)>,
+    /// What the hand must not hit: the scenery and the ground.
+    pub scenery: Vec<SceneryPart>,
+    /// Length of the straight approach checked back from a grasp, m.
+    pub approach_distance: f64,
+    /// Whether the way in is the shelf's (horizontal, through its open side).
+    pub in_shelf: bool,
+    /// Furthest a grasp is backed off to clear the scenery: the open hand's reach beyond its
+    /// grasp frame, at least [`MAX_BACK_OFF`].
+    pub max_back_off: f64,
+}
+
+impl GraspFilter {
+    pub fn new(
+        model: &HandModel,
+        scenery: Vec<SceneryPart>,
+        approach_distance: f64,
+        in_shelf: bool,
+    ) -> Self {
+        GraspFilter {
+            hand: open_hand_shapes(model),
+            scenery,
+            approach_distance,
+            in_shelf,
+            max_back_off: model.reach_along_approach().max(MAX_BACK_OFF),
+        }
     }
-    backed_off(
-        hand,
-        grasp,
-        scenery,
-        approach_distance,
-        in_shelf,
-        max_back_off,
-    )
-}
 
-/// How far [`usable_grasp`] may back a grasp of `model` off: the open hand's reach beyond its
-/// grasp frame, at least [`MAX_BACK_OFF`].
-pub fn max_back_off(model: &HandModel) -> f64 {
-    model.reach_along_approach().max(MAX_BACK_OFF)
-}
-
-fn reachable(agent: &Agent<'_>, grasp: &Isometry3<f64>, in_shelf: bool) -> Option<Isometry3<f64>> {
-    usable_grasp(
-        &agent.hand_shapes,
-        grasp,
-        &agent.environment,
-        agent.params.approach_distance,
-        in_shelf,
-        agent.max_back_off,
-    )
+    /// `grasp` made usable: not from below, the open hand clear of the scenery at it and on
+    /// its way in, backed off along its approach if need be ([`backed_off`]); `None` if it
+    /// cannot be.
+    pub fn usable(&self, grasp: &Isometry3<f64>) -> Option<Isometry3<f64>> {
+        if comes_from_below(grasp) {
+            return None;
+        }
+        backed_off(
+            &self.hand,
+            grasp,
+            &self.scenery,
+            self.approach_distance,
+            self.in_shelf,
+            self.max_back_off,
+        )
+    }
 }
 
 /// Whether the open hand (`hand`, shapes in its grasp frame) clears the scenery at `grasp` and
@@ -1057,18 +1063,25 @@ mod tests {
                 half_extents: Vector3::new(0.01, 0.01, 0.01),
             },
         )];
-        let ground = [SceneryPart::ground(0.5)];
+        let filter = |max_back_off| GraspFilter {
+            hand: hand.to_vec(),
+            scenery: vec![SceneryPart::ground(0.5)],
+            approach_distance: 0.1,
+            in_shelf: false,
+            max_back_off,
+        };
         let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI);
         let from_above = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.01), down);
-        let usable = usable_grasp(&hand, &from_above, &ground, 0.1, false, 0.05)
+        let usable = filter(0.05)
+            .usable(&from_above)
             .expect("backed off the ground");
         let back = usable.translation.z - from_above.translation.z;
         assert!((0.0199..=0.022).contains(&back), "backed off {back} m");
         assert!(usable.rotation.angle_to(&down) < 1e-12);
         // Too deep for the back-off allowed.
-        assert!(usable_grasp(&hand, &from_above, &ground, 0.1, false, 0.01).is_none());
+        assert!(filter(0.01).usable(&from_above).is_none());
         // From below, even in free space.
         let from_below = Isometry3::translation(0.0, 0.0, 1.0);
-        assert!(usable_grasp(&hand, &from_below, &ground, 0.1, false, 0.05).is_none());
+        assert!(filter(0.05).usable(&from_below).is_none());
     }
 }

@@ -20,7 +20,7 @@ use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use sha2::{Digest, Sha256};
 
 use crate::compete::{
-    GraspSource, MAX_BACK_OFF, RunParams, backed_off, max_back_off, open_hand_shapes, usable_grasp,
+    GraspFilter, GraspSource, MAX_BACK_OFF, RunParams, backed_off, open_hand_shapes,
 };
 use crate::error::{AgentError, Result};
 use crate::hand_model::{HandModel, RollingJoints};
@@ -431,7 +431,7 @@ pub struct FilteredGrasp {
 }
 
 /// The online filter (paper section 7.2): the successful grasps of an object at `object_pose`
-/// that `agent compete` can use there ([`usable_grasp`]), best first.
+/// that `agent compete` can use there ([`GraspFilter`]), best first.
 pub fn filter_grasps(
     records: &[grasp_db::TrialRecord],
     hand: &HandModel,
@@ -439,15 +439,18 @@ pub fn filter_grasps(
     scenery: &[SceneryPart],
     in_shelf: bool,
 ) -> Vec<FilteredGrasp> {
-    let shapes = open_hand_shapes(hand);
-    let approach = RunParams::default().approach_distance;
-    let max_back_off = max_back_off(hand);
+    let filter = GraspFilter::new(
+        hand,
+        scenery.to_vec(),
+        RunParams::default().approach_distance,
+        in_shelf,
+    );
     records
         .iter()
         .filter(|r| r.outcome.success)
         .filter_map(|r| {
             let stored = object_pose * item_pose(&r.item.pose);
-            let usable = usable_grasp(&shapes, &stored, scenery, approach, in_shelf, max_back_off)?;
+            let usable = filter.usable(&stored)?;
             Some(FilteredGrasp {
                 candidate: r.item.candidate,
                 box_index: r.item.box_index,
