@@ -637,7 +637,7 @@ fn play(
             // The next usable grasp: the ones before it have failed.
             let Some(grasp) = candidates
                 .into_iter()
-                .filter_map(|g| agent.filter.usable(&g))
+                .filter_map(|g| agent.filter.usable(&g, &start_centre))
                 .nth(tried)
             else {
                 agent.event(
@@ -759,10 +759,15 @@ impl GraspFilter {
         }
     }
 
-    /// `grasp` made usable: not from below, the open hand clear of the scenery at it and on
-    /// its way in, backed off along its approach if need be ([`backed_off`]); `None` if it
-    /// cannot be.
-    pub fn usable(&self, grasp: &Isometry3<f64>) -> Option<Isometry3<f64>> {
+    /// `grasp` of an object whose centre is at `object_centre` made usable: not from below,
+    /// the open hand clear of the scenery at it and on its way in, backed off along its
+    /// approach if need be ([`backed_off`]), and no scenery between its grasp frame and the
+    /// object; `None` if it cannot be.
+    pub fn usable(
+        &self,
+        grasp: &Isometry3<f64>,
+        object_centre: &Vector3<f64>,
+    ) -> Option<Isometry3<f64>> {
         if comes_from_below(grasp) {
             return None;
         }
@@ -774,6 +779,29 @@ impl GraspFilter {
             self.in_shelf,
             self.max_back_off,
         )
+        .filter(|g| !self.walled_off(g, object_centre))
+    }
+}
+
+impl GraspFilter {
+    /// Whether scenery lies on the segment from the grasp frame to the object's centre. A top
+    /// grasp of an object taller than the shelf's clearance, backed off until the open hand
+    /// clears the roof, ends over the roof and closes on it (the bleach bottle of the shelf's
+    /// seed 3: three such attempts).
+    fn walled_off(&self, grasp: &Isometry3<f64>, object_centre: &Vector3<f64>) -> bool {
+        use crate::colliders::shared_shape;
+        use crate::convert::{to_pose, to_vector};
+        use rapier3d::parry::query::Ray;
+        let from = grasp.translation.vector;
+        let ray = Ray::new(to_vector(&from), to_vector(&(object_centre - from)));
+        self.scenery.iter().any(|part| {
+            part.shapes.iter().any(|(local, shape)| {
+                shared_shape(shape).is_ok_and(|(s, offset)| {
+                    s.cast_ray(&to_pose(&(part.pose * local * offset)), &ray, 1.0, true)
+                        .is_some()
+                })
+            })
+        })
     }
 }
 
@@ -1054,7 +1082,7 @@ mod tests {
     }
 
     #[test]
-    fn usable_grasps_are_backed_off_the_ground_and_never_from_below() {
+    fn usable_grasps_are_backed_off_the_ground_never_from_below_nor_walled_off() {
         // A "hand" of one 2 cm cube whose far face is 3 cm beyond the grasp frame along the
         // approach: from above with the grasp frame 1 cm over the ground it is 2 cm into it.
         let hand = [(
@@ -1072,16 +1100,47 @@ mod tests {
         };
         let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI);
         let from_above = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.01), down);
+        let centre = Vector3::new(0.0, 0.0, 0.005);
         let usable = filter(0.05)
-            .usable(&from_above)
+            .usable(&from_above, &centre)
             .expect("backed off the ground");
         let back = usable.translation.z - from_above.translation.z;
         assert!((0.0199..=0.022).contains(&back), "backed off {back} m");
         assert!(usable.rotation.angle_to(&down) < 1e-12);
         // Too deep for the back-off allowed.
-        assert!(filter(0.01).usable(&from_above).is_none());
+        assert!(filter(0.01).usable(&from_above, &centre).is_none());
         // From below, even in free space.
         let from_below = Isometry3::translation(0.0, 0.0, 1.0);
-        assert!(filter(0.05).usable(&from_below).is_none());
+        assert!(filter(0.05).usable(&from_below, &centre).is_none());
+
+        // Just under a roof, the hand in it: backed off, the grasp frame ends over the roof,
+        // walled off from the object under it.
+        let in_roof = Isometry3::from_parts(Translation3::new(0.0, 0.0, 0.52), down);
+        let under_roof = Vector3::new(0.0, 0.0, 0.3);
+        assert!(filter(0.05).usable(&in_roof, &under_roof).is_some());
+        let roof = SceneryPart {
+            name: "roof".into(),
+            pose: Isometry3::translation(0.0, 0.0, 0.5),
+            shapes: vec![(
+                Isometry3::identity(),
+                CollisionShape::Cuboid {
+                    half_extents: Vector3::new(0.2, 0.2, 0.0025),
+                },
+            )],
+            friction: 0.5,
+        };
+        let mut roofed = filter(0.05);
+        roofed.scenery.push(roof);
+        let over_roof = backed_off(&roofed.hand, &in_roof, &roofed.scenery, 0.1, false, 0.05)
+            .expect("clear over the roof");
+        assert!(
+            over_roof.translation.z > 0.53,
+            "backed off over the roof: {over_roof}"
+        );
+        assert!(roofed.usable(&in_roof, &under_roof).is_none());
+        assert_eq!(
+            roofed.usable(&from_above, &centre),
+            filter(0.05).usable(&from_above, &centre)
+        );
     }
 }

@@ -430,15 +430,17 @@ pub struct FilteredGrasp {
     pub back_off: f64,
 }
 
-/// The online filter (paper section 7.2): the successful grasps of an object at `object_pose`
+/// The online filter (paper section 7.2): the successful grasps of `object` at `object_pose`
 /// that `agent compete` can use there ([`GraspFilter`]), best first.
 pub fn filter_grasps(
     records: &[grasp_db::TrialRecord],
     hand: &HandModel,
+    object: &ObjectModel,
     object_pose: &Isometry3<f64>,
     scenery: &[SceneryPart],
     in_shelf: bool,
 ) -> Vec<FilteredGrasp> {
+    let centre = (object_pose * object.mass.com).coords;
     let filter = GraspFilter::new(
         hand,
         scenery.to_vec(),
@@ -450,7 +452,7 @@ pub fn filter_grasps(
         .filter(|r| r.outcome.success)
         .filter_map(|r| {
             let stored = object_pose * item_pose(&r.item.pose);
-            let usable = filter.usable(&stored)?;
+            let usable = filter.usable(&stored, &centre)?;
             Some(FilteredGrasp {
                 candidate: r.item.candidate,
                 box_index: r.item.box_index,

@@ -887,7 +887,7 @@ fn db_query(args: &DbQueryArgs) -> Result<ExitCode> {
         }
     };
     let records = database::grasps_of(&store, &object)?;
-    let grasps = database::filter_grasps(&records, &model, &pose, &scenery, in_shelf);
+    let grasps = database::filter_grasps(&records, &model, &object, &pose, &scenery, in_shelf);
     if args.json {
         out!(
             "{}",
