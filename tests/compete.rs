@@ -127,7 +127,54 @@ fn planned_grasps_of_long_fingers_are_backed_off_the_ground() {
     ]));
     let run = &report["runs"][0];
     assert_eq!(run["objects"][0]["attempts"].as_u64(), Some(1), "{run}");
+    assert_eq!(run["objects"][0]["handling"], "lifted", "{run}");
     assert_eq!(run["score"].as_f64(), Some(1.0), "{run}");
+}
+
+/// The built-in box alone on the ground, with `extra` TOML appended (scenery, a time limit).
+fn single_box_scene(dir: &Path, name: &str, time_limit: f64, extra: &str) -> String {
+    let text = format!(
+        "name = \"{name}\"\ntask = \"lift\"\ntime_limit = {time_limit}\n\n[ground]\n\
+         friction = 0.5\n\n[objects]\nset = \"builtin\"\nnames = [\"box\"]\ncount = 1\n\
+         placement = \"ground\"\n{extra}"
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn every_object_says_how_the_agent_s_turn_with_it_ended() {
+    let dir = test_support::scratch_dir("compete-handling");
+    let run = |scene: &str| {
+        let report = json(&agent(&[
+            "compete", "--scene", scene, "--hand", "robotiq", "--json",
+        ]));
+        report["runs"][0]["objects"][0].clone()
+    };
+    // Walls 1.5 cm from every side of the 6 cm box and 20 cm high: the open hand fits nowhere.
+    let walls: String = [
+        ([0.06, 0.0], [0.03, 0.15]),
+        ([-0.06, 0.0], [0.03, 0.15]),
+        ([0.0, 0.06], [0.15, 0.03]),
+        ([0.0, -0.06], [0.15, 0.03]),
+    ]
+    .iter()
+    .enumerate()
+    .map(|(i, ([x, y], [w, d]))| {
+        format!(
+            "\n[[boxes]]\nname = \"wall_{i}\"\nposition = [{x}, {y}, 0.0]\n\
+             size = [{w}, {d}, 0.2]\nwall = 0.005\nfriction = 0.5\n"
+        )
+    })
+    .collect();
+    let boxed_in = run(&single_box_scene(&dir, "boxed-in", 20.0, &walls));
+    assert_eq!(boxed_in["handling"], "no_usable_grasp", "{boxed_in}");
+    assert_eq!(boxed_in["attempts"].as_u64(), Some(0), "{boxed_in}");
+    // The time limit ends the run during the first attempt (objects settle for 0.5 s first).
+    let hurried = run(&single_box_scene(&dir, "hurried", 0.8, ""));
+    assert_eq!(hurried["handling"], "not_reached", "{hurried}");
+    assert_eq!(hurried["attempts"].as_u64(), Some(1), "{hurried}");
 }
 
 /// Regression: 60 ms into the YCB shelf of seed 5 the contact manifold between thin convex

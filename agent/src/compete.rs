@@ -168,6 +168,38 @@ pub struct ObjectOutcome {
     pub attempts: usize,
     /// Simulated time from the first attempt's start to the object leaving its support, s.
     pub time_to_grasp_s: Option<f64>,
+    /// How the agent's turn with the object ended.
+    pub handling: Handling,
+}
+
+/// How the agent's turn with an object ended (where the object came to rest is the score's
+/// `placement`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Handling {
+    /// The run ended (time limit, unstable physics) before the object's turn or during it.
+    #[default]
+    NotReached,
+    /// It had left where it started (knocked off the shelf, rolled out of the box) by its turn.
+    LeftStart,
+    /// No grasp (or no further grasp) was usable where it lay: every candidate's open hand hit
+    /// the scenery or came from below.
+    NoUsableGrasp,
+    /// Every attempt closed the hand on it without lifting it.
+    NotLifted,
+    /// A failed attempt moved it more than 15 cm, and the agent gave up on it.
+    MovedAway,
+    /// Lifted and carried to the destination (or, in the lift task, held up).
+    Lifted,
+}
+
+/// What the agent has done with one object so far.
+#[derive(Clone, Debug, Default)]
+struct ObjectProgress {
+    attempts: usize,
+    /// Simulated time from the first attempt's start to the lift, s.
+    grasped_at: Option<f64>,
+    handling: Handling,
 }
 
 /// The result of one run, as `agent compete --json` prints it.
@@ -507,15 +539,14 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         filter,
     };
     let n = scene.objects.len();
-    let mut attempts = vec![0usize; n];
-    let mut grasped_at: Vec<Option<f64>> = vec![None; n];
+    let mut progress = vec![ObjectProgress::default(); n];
 
     // Let the objects settle before acting, then play until done, stopped or out of time.
     let settled = agent.hold(0.5);
     let rest_heights: Vec<f64> = (0..n).map(|i| agent.object_centre(i).z).collect();
     let stop = match settled {
         Err(stop) => Some(stop),
-        Ok(()) => play(&mut agent, &scene, grasps, &mut attempts, &mut grasped_at).err(),
+        Ok(()) => play(&mut agent, &scene, grasps, &mut progress).err(),
     };
     let (unstable, failure) = match stop {
         Some(Stop::Fault(SimFault::Unstable { time, reason })) => (
@@ -569,11 +600,12 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
     let total: f64 = scores.iter().map(|s| s.points).sum();
     let objects: Vec<ObjectOutcome> = scores
         .into_iter()
-        .enumerate()
-        .map(|(i, score)| ObjectOutcome {
+        .zip(progress)
+        .map(|(score, p)| ObjectOutcome {
             score,
-            attempts: attempts[i],
-            time_to_grasp_s: grasped_at[i],
+            attempts: p.attempts,
+            time_to_grasp_s: p.grasped_at,
+            handling: p.handling,
         })
         .collect();
     let sim_time = agent.time();
@@ -606,8 +638,7 @@ fn play(
     agent: &mut Agent<'_>,
     scene: &SceneInstance,
     source: &mut dyn GraspSource,
-    attempts: &mut [usize],
-    grasped_at: &mut [Option<f64>],
+    progress: &mut [ObjectProgress],
 ) -> std::result::Result<(), Stop> {
     let destination = scene
         .file
@@ -630,6 +661,7 @@ fn play(
             let pose = agent.sim.world.object_pose(i);
             let start_centre = agent.object_centre(i);
             if let Some(b) = start.filter(|b| !on_or_in(b, &start_centre)) {
+                progress[i].handling = Handling::LeftStart;
                 agent.event("skip", &format!("{} has left the {}", model.name, b.name))?;
                 break;
             }
@@ -640,6 +672,7 @@ fn play(
                 .filter_map(|g| agent.filter.usable(&g, &start_centre))
                 .nth(tried)
             else {
+                progress[i].handling = Handling::NoUsableGrasp;
                 agent.event(
                     "skip",
                     &format!(
@@ -650,7 +683,9 @@ fn play(
                 )?;
                 break;
             };
-            attempts[i] += 1;
+            progress[i].attempts += 1;
+            // Until the attempt ends: a run that stops during it did not finish it.
+            progress[i].handling = Handling::NotReached;
             let t0 = agent.time();
             let approach = grasp.rotation * Vector3::z();
             agent.event(
@@ -658,7 +693,7 @@ fn play(
                 &format!(
                     "{} attempt {}, grasp frame at ({:.3}, {:.3}, {:.3}), approach ({:.2}, {:.2}, {:.2})",
                     model.name,
-                    attempts[i],
+                    progress[i].attempts,
                     grasp.translation.x,
                     grasp.translation.y,
                     grasp.translation.z,
@@ -669,7 +704,8 @@ fn play(
             )?;
             let lifted = pick(agent, i, grasp, in_shelf)?;
             if lifted {
-                grasped_at[i] = Some(agent.time() - t0);
+                progress[i].grasped_at = Some(agent.time() - t0);
+                progress[i].handling = Handling::Lifted;
                 match destination {
                     Some(d) => place(agent, d)?,
                     None => {
@@ -685,7 +721,9 @@ fn play(
             agent.set_closure(false);
             agent.hold(0.4)?;
             retreat(agent, in_shelf)?;
+            progress[i].handling = Handling::NotLifted;
             if (agent.object_centre(i) - start_centre).norm() > 0.15 {
+                progress[i].handling = Handling::MovedAway;
                 agent.event("give up", &format!("{} moved away", model.name))?;
                 break;
             }
