@@ -214,3 +214,43 @@ fn thin_parts_in_contact_do_not_end_a_shelf_run() {
     assert!(names.contains(&"scissors".to_string()), "{names:?}");
     assert_eq!(run["unstable"].as_bool(), Some(false), "{run}");
 }
+
+/// Regression: on the YCB shelf of seed 7 the SoftHand grasps the 21 cm cracker box from
+/// above, 7 cm under the shelf's roof; the attempt lifted the hand 3 cm, failed, and the way
+/// out went 2 cm higher first, which pressed the palm's top against the roof with the finger
+/// links in between, and they blew up (the run ended as unstable after 37 s). The way out now
+/// stays at the height the attempt lifted to, which the grasp filter checked.
+#[test]
+fn a_failed_grasp_under_the_shelf_roof_backs_out_without_hitting_it() {
+    let dir = test_support::scratch_dir("shelf-roof");
+    let ycb = test_support::shared_file("objects/ycb-elpis");
+    // Long enough for the plate's three attempts and two of the cracker box's.
+    let shelf = std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml"))
+        .unwrap()
+        .replace("time_limit = 300.0", "time_limit = 45.0")
+        .replace(
+            "set = \"builtin\"",
+            &format!("set = {:?}", ycb.to_str().unwrap()),
+        );
+    let scene = dir.join("shelf-ycb.toml");
+    std::fs::write(&scene, shelf).unwrap();
+    let report = json(&agent(&[
+        "compete",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--hand",
+        "softhand",
+        "--seed",
+        "7",
+        "--json",
+    ]));
+    let run = &report["runs"][0];
+    assert_eq!(run["unstable"].as_bool(), Some(false), "{run}");
+    let cracker_box = run["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["name"] == "cracker_box")
+        .expect("seed 7 draws the cracker box");
+    assert!(cracker_box["attempts"].as_u64() >= Some(2), "{cracker_box}");
+}

@@ -979,7 +979,9 @@ fn pick(
     agent.event("close", "")?;
     agent.close_hand()?;
     agent.event("lift", "")?;
-    let lift = if in_shelf { 0.03 } else { 0.1 };
+    // In the shelf, up to the height of the way in, which the grasp filter checked clear of
+    // the roof.
+    let lift = if in_shelf { RAISE } else { 0.1 };
     agent.move_wrist(Isometry3::translation(0.0, 0.0, lift) * *agent.sim.world.wrist())?;
     agent.hold(0.3)?;
     let rise = agent.object_centre(i).z - before.z;
@@ -1020,12 +1022,12 @@ fn place(agent: &mut Agent<'_>, destination: Vector3<f64>) -> std::result::Resul
     Ok(())
 }
 
-/// Backs away from a failed grasp: out of the shelf, or straight up.
+/// Backs away from a failed grasp: out of the shelf at the height the attempt lifted to (any
+/// higher and a hand that grasped a tall object from above hits the roof: seed 7 crushed its
+/// fingers between the palm and the roof over the cracker box), or straight up.
 fn retreat(agent: &mut Agent<'_>, in_shelf: bool) -> std::result::Result<(), Stop> {
     let mut w = *agent.sim.world.wrist();
     if in_shelf {
-        w.translation.vector.z += 0.02;
-        agent.move_wrist(w)?;
         w.translation.vector.y -= 0.35;
     } else {
         w.translation.vector.z = w.translation.vector.z.max(agent.params.carry_height);
