@@ -89,6 +89,14 @@ fn compare_writes_the_table_and_the_plot() {
             "{rate} not in [{lo}, {hi}]"
         );
         assert_eq!(c["per_run"][0]["seed"], 3);
+        // Every object's turn ended one way or another, and only one.
+        let handled: u64 = c["handling"]
+            .as_object()
+            .expect("cell without handling counts")
+            .values()
+            .map(|n| n.as_u64().unwrap())
+            .sum();
+        assert_eq!(handled, objects, "{c}");
     }
 
     let csv = read(&out.join("compare.csv"));

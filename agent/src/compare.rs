@@ -16,7 +16,9 @@ use std::process::ExitCode;
 use clap::Args;
 use serde::Serialize;
 
-use crate::compete::{RunParams, RunReport, RunSetup, grasp_source, open_db_for, run_competition};
+use crate::compete::{
+    HandlingCounts, RunParams, RunReport, RunSetup, grasp_source, open_db_for, run_competition,
+};
 use crate::error::{AgentError, Result};
 use crate::hand_model::{HandModel, RollingJoints};
 use crate::hands::HandRequest;
@@ -115,6 +117,8 @@ pub struct RunRecord {
     pub scored: usize,
     /// Times to grasp of the objects that were grasped, s.
     pub times_to_grasp_s: Vec<f64>,
+    /// How the agent's turns with the objects ended.
+    pub handling: HandlingCounts,
     pub sim_time_s: f64,
     pub wall_time_s: f64,
     pub unstable: bool,
@@ -134,6 +138,7 @@ impl RunRecord {
                 .iter()
                 .filter_map(|o| o.time_to_grasp_s)
                 .collect(),
+            handling: HandlingCounts::of(report.objects.iter().map(|o| o.handling)),
             sim_time_s: report.sim_time_s,
             wall_time_s: report.wall_time_s,
             unstable: report.unstable,
@@ -182,6 +187,8 @@ pub struct CellSummary {
     /// Real-time factor: simulated time over wall time, all runs together.
     pub rtf: Option<f64>,
     pub unstable_runs: usize,
+    /// How the agent's turns with the objects of all runs ended.
+    pub handling: HandlingCounts,
     pub per_run: Vec<RunRecord>,
     pub run_errors: Vec<RunError>,
 }
@@ -227,6 +234,9 @@ impl CellSummary {
             rtf: (!per_run.is_empty() && wall_total > 0.0)
                 .then(|| sims.iter().sum::<f64>() / wall_total),
             unstable_runs: per_run.iter().filter(|r| r.unstable).count(),
+            handling: per_run
+                .iter()
+                .fold(HandlingCounts::default(), |sum, r| sum.sum(&r.handling)),
             per_run,
             run_errors,
         }
@@ -349,7 +359,7 @@ fn csv_num(v: Option<f64>) -> String {
 }
 
 /// The CSV header of [`render_csv`].
-pub const CSV_HEADER: &str = "hand,planner,scene,task,runs,errors,objects,successes,success_rate,ci_low,ci_high,mean_score,sd_score,grasped,mean_time_to_grasp_s,mean_sim_time_s,mean_wall_time_s,rtf,unstable_runs";
+pub const CSV_HEADER: &str = "hand,planner,scene,task,runs,errors,objects,successes,success_rate,ci_low,ci_high,mean_score,sd_score,grasped,mean_time_to_grasp_s,mean_sim_time_s,mean_wall_time_s,rtf,unstable_runs,lifted,not_lifted,moved_away,no_usable_grasp,left_start,not_reached";
 
 /// One header line and one line per cell; missing values are empty.
 pub fn render_csv(c: &Comparison) -> String {
@@ -360,7 +370,7 @@ pub fn render_csv(c: &Comparison) -> String {
             .ok()
             .and_then(|v| v.as_str().map(str::to_string))
             .unwrap_or_default();
-        let fields = [
+        let mut fields = vec![
             csv_field(&cell.hand),
             csv_field(&cell.planner),
             csv_field(&cell.scene),
@@ -381,6 +391,7 @@ pub fn render_csv(c: &Comparison) -> String {
             csv_num(cell.rtf),
             cell.unstable_runs.to_string(),
         ];
+        fields.extend(cell.handling.values().iter().map(|n| n.to_string()));
         let _ = writeln!(csv, "{}", fields.join(","));
     }
     csv
@@ -999,6 +1010,11 @@ mod tests {
             objects,
             scored,
             times_to_grasp_s: times.to_vec(),
+            handling: HandlingCounts {
+                lifted: scored,
+                not_lifted: objects - scored,
+                ..HandlingCounts::default()
+            },
             sim_time_s: 20.0,
             wall_time_s: 2.0,
             unstable: false,
@@ -1119,6 +1135,12 @@ mod tests {
         let columns = CSV_HEADER.split(',').count();
         assert_eq!(lines[1].split(',').count(), columns);
         assert!(lines[1].starts_with("softhand,top,balls,balls,2,0,20,5,0.250000,"));
+        // The handling counts summed over the cell's runs, last.
+        assert!(
+            CSV_HEADER
+                .ends_with(",lifted,not_lifted,moved_away,no_usable_grasp,left_start,not_reached")
+        );
+        assert!(lines[1].ends_with(",5,15,0,0,0,0"), "{}", lines[1]);
         // A label with a comma is quoted; missing values are empty.
         assert!(lines[2].starts_with("softhand,\"mvbb, tuned\",balls,balls,0,1,0,0,,,,"));
     }

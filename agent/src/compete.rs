@@ -193,6 +193,57 @@ pub enum Handling {
     Lifted,
 }
 
+/// How many objects' turns ended each way ([`Handling`]), for summaries of many runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct HandlingCounts {
+    pub lifted: usize,
+    pub not_lifted: usize,
+    pub moved_away: usize,
+    pub no_usable_grasp: usize,
+    pub left_start: usize,
+    pub not_reached: usize,
+}
+
+impl HandlingCounts {
+    pub fn of(handlings: impl IntoIterator<Item = Handling>) -> Self {
+        let mut counts = HandlingCounts::default();
+        for h in handlings {
+            *match h {
+                Handling::Lifted => &mut counts.lifted,
+                Handling::NotLifted => &mut counts.not_lifted,
+                Handling::MovedAway => &mut counts.moved_away,
+                Handling::NoUsableGrasp => &mut counts.no_usable_grasp,
+                Handling::LeftStart => &mut counts.left_start,
+                Handling::NotReached => &mut counts.not_reached,
+            } += 1;
+        }
+        counts
+    }
+
+    /// The counts in field order (the order of `compare.csv`'s last columns).
+    pub fn values(&self) -> [usize; 6] {
+        [
+            self.lifted,
+            self.not_lifted,
+            self.moved_away,
+            self.no_usable_grasp,
+            self.left_start,
+            self.not_reached,
+        ]
+    }
+
+    pub fn sum(&self, other: &HandlingCounts) -> HandlingCounts {
+        HandlingCounts {
+            lifted: self.lifted + other.lifted,
+            not_lifted: self.not_lifted + other.not_lifted,
+            moved_away: self.moved_away + other.moved_away,
+            no_usable_grasp: self.no_usable_grasp + other.no_usable_grasp,
+            left_start: self.left_start + other.left_start,
+            not_reached: self.not_reached + other.not_reached,
+        }
+    }
+}
+
 /// What the agent has done with one object so far.
 #[derive(Clone, Debug, Default)]
 struct ObjectProgress {
