@@ -327,7 +327,7 @@ fn bad_configurations_are_reported_clearly() {
 
 #[test]
 fn the_plugin_library_is_built_and_speaks_the_hand_abi() {
-    let (plugin, description) = common::plugin_library::describe_through_the_abi("reflex", "{}");
+    let (plugin, description) = test_support::hand_abi::describe_through_the_abi("reflex", "{}");
     assert_eq!(plugin, "reflex");
     assert_eq!(&description, reflex().description());
 }

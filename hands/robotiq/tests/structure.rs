@@ -404,7 +404,7 @@ fn bad_configurations_are_reported_clearly() {
 
 #[test]
 fn the_plugin_library_is_built_and_speaks_the_hand_abi() {
-    let (plugin, description) = common::plugin_library::describe_through_the_abi(
+    let (plugin, description) = test_support::hand_abi::describe_through_the_abi(
         "robotiq",
         r#"{"parameters": {"mode": "pinch"}}"#,
     );

@@ -6,6 +6,9 @@
 
 use std::path::{Path, PathBuf};
 
+#[cfg(feature = "hand-abi")]
+pub mod hand_abi;
+
 /// The workspace root: the nearest ancestor of this crate holding `Cargo.lock`.
 pub fn workspace_root() -> PathBuf {
     let mut dir = Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf();

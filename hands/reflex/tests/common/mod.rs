@@ -2,8 +2,6 @@
 
 #![allow(dead_code)]
 
-pub mod plugin_library;
-
 use std::time::Instant;
 
 use agent::hand_model::HandModel;

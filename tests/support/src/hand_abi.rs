@@ -1,5 +1,6 @@
-//! The crate's own plugin library, as the build left it, read through the hand plugin ABI of
-//! `hand_api::abi` alone (no host code).
+//! A hand crate's own plugin library, as the build left it, read through the hand plugin ABI of
+//! `hand_api::abi` alone (no host code): the check that the `cdylib` a hand crate ships speaks
+//! the ABI. Feature `hand-abi`.
 
 use std::path::PathBuf;
 
@@ -9,28 +10,24 @@ use hand_api::abi::{
     STATUS_OK,
 };
 
-/// The `cdylib` of package `name` next to the test executable (`target/<profile>/deps/` or
-/// its parent).
+/// The `cdylib` of package `name` built for this test run (`target/<profile>/deps/` or
+/// `target/<profile>/`).
 pub fn library_path(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().expect("the test executable");
-    let deps = exe.parent().expect("a directory").to_path_buf();
     let file = format!(
         "{}{name}{}",
         std::env::consts::DLL_PREFIX,
         std::env::consts::DLL_SUFFIX
     );
-    [
-        deps.join(&file),
-        deps.parent().expect("a directory").join(&file),
-    ]
-    .into_iter()
-    .find(|p| p.is_file())
-    .unwrap_or_else(|| {
-        panic!(
-            "no {file} next to {}: the cdylib was not built",
-            deps.display()
-        )
-    })
+    let profile = crate::target_profile_dir();
+    [profile.join("deps").join(&file), profile.join(&file)]
+        .into_iter()
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| {
+            panic!(
+                "no {file} in {}: the cdylib was not built",
+                profile.display()
+            )
+        })
 }
 
 /// Opens the library, checks its ABI version and function table, and returns the plugin's
