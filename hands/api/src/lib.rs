@@ -17,6 +17,7 @@ pub mod ffi;
 pub mod sidecar;
 mod synergy_hand;
 pub mod urdf;
+pub mod urdf_writer;
 
 pub use adaptive_synergy;
 pub use description::{

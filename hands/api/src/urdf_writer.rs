@@ -1,9 +1,11 @@
-//! A small writer of URDF text for hand models generated in code.
+//! A small writer of URDF text for hand models generated in code (the Reflex-like and
+//! Robotiq-like hands build theirs with it).
 //!
 //! Every link is one solid (a box or a cylinder with its mass), so its inertial block is exact
 //! for the collision shape it carries; a part with another shape or mass (a finger pad) is a
 //! link of its own joined by a fixed joint, as in the public models. The host merges links
-//! joined by fixed joints into one rigid body.
+//! joined by fixed joints into one rigid body. Transmissions are written in the format
+//! [`crate::urdf`] reads.
 
 use std::fmt::Write;
 

@@ -39,7 +39,6 @@ pub mod hooks;
 pub mod model;
 pub mod parameters;
 pub mod tendon_transmission;
-mod urdf_writer;
 
 use hand_api::{
     HandConfig, HandDescription, HandEmulator, HandError, HandPlugin, SubstepIn, SubstepOut,

@@ -51,7 +51,6 @@ pub mod linkage;
 pub mod model;
 pub mod options;
 pub mod parameters;
-mod urdf_writer;
 
 use hand_api::{
     HandConfig, HandDescription, HandEmulator, HandError, HandPlugin, SubstepIn, SubstepOut,
