@@ -5,12 +5,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use hand_api::abi::{
-    HAND_ABI_VERSION, HandVTable, RawBytes, RawSlice, RawSliceMut, RawSubstepInput,
-    RawSubstepOutput, STATUS_OK,
+    HandVTable, RawBytes, RawSlice, RawSliceMut, RawSubstepInput, RawSubstepOutput, STATUS_OK,
 };
 use hand_api::{HandConfig, HandDescription, HandEmulator, HandError, SubstepIn, SubstepOut};
 
-use super::{ErrorStorage, plugin_error, plugin_name};
+use super::{ErrorStorage, PluginKind, checked_table};
 use crate::error::{AgentError, Result};
 
 /// An opened hand plugin library.
@@ -26,41 +25,24 @@ unsafe impl Send for HandLibrary {}
 unsafe impl Sync for HandLibrary {}
 
 impl HandLibrary {
-    /// A hand plugin in an opened library, if the library is one (checked by [`super::open_plugin`]).
+    /// A hand plugin in an opened library, if the library is one (checked by [`super::open_library`]).
     pub(super) fn from_entry(
         path: &Path,
         library: &Arc<libloading::Library>,
         entry: *const c_void,
+        kind: &PluginKind,
     ) -> Result<HandLibrary> {
-        let vtable = entry.cast::<HandVTable>();
-        // SAFETY: a non-null pointer from the entry points at a static vtable.
-        let table = unsafe { vtable.as_ref() }
-            .ok_or_else(|| plugin_error(path, "the entry returned no function table"))?;
-        if table.abi_version != HAND_ABI_VERSION
-            || table.struct_size as usize != std::mem::size_of::<HandVTable>()
-        {
-            return Err(plugin_error(
-                path,
-                format!(
-                    "function table of ABI version {} and size {} (expected {} and {})",
-                    table.abi_version,
-                    table.struct_size,
-                    HAND_ABI_VERSION,
-                    std::mem::size_of::<HandVTable>()
-                ),
-            ));
-        }
+        let (vtable, name) = checked_table::<HandVTable>(path, entry, kind)?;
         Ok(HandLibrary {
             path: path.to_path_buf(),
-            // SAFETY: static name bytes of the plugin.
-            name: unsafe { plugin_name(path, table.name)? },
+            name,
             library: Arc::clone(library),
             vtable,
         })
     }
 
     fn table(&self) -> &HandVTable {
-        // SAFETY: checked in `open`; the library stays loaded while `self` lives.
+        // SAFETY: checked in `from_entry`; the library stays loaded while `self` lives.
         unsafe { &*self.vtable }
     }
 

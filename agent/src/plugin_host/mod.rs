@@ -47,6 +47,42 @@ unsafe fn plugin_name(path: &Path, raw: RawBytes) -> Result<String> {
         .map_err(|_| plugin_error(path, "the plugin's name is not UTF-8"))
 }
 
+/// The fields every plugin function table starts with, in this order (`HandVTable` and
+/// `PlannerVTable` are `#[repr(C)]`): read through this prefix, the check never reads past
+/// what a table of another layout is sure to hold.
+#[repr(C)]
+struct TableHead {
+    abi_version: u32,
+    struct_size: u32,
+    name: RawBytes,
+}
+
+/// The function table `entry` returned, checked to be a `T` (the table of `kind` this agent
+/// speaks): its ABI version and size. Returns it with the plugin's name.
+fn checked_table<T>(
+    path: &Path,
+    entry: *const c_void,
+    kind: &PluginKind,
+) -> Result<(*const T, String)> {
+    // SAFETY: a non-null pointer from the entry points at a static table that starts with
+    // the head (the version probe said the library speaks `kind`'s ABI).
+    let head = unsafe { entry.cast::<TableHead>().as_ref() }
+        .ok_or_else(|| plugin_error(path, "the entry returned no function table"))?;
+    let expected_size = std::mem::size_of::<T>();
+    if head.abi_version != kind.version || head.struct_size as usize != expected_size {
+        return Err(plugin_error(
+            path,
+            format!(
+                "{} function table of ABI version {} and size {} (expected {} and {expected_size})",
+                kind.what, head.abi_version, head.struct_size, kind.version
+            ),
+        ));
+    }
+    // SAFETY: the name is static bytes of the library.
+    let name = unsafe { plugin_name(path, head.name)? };
+    Ok((entry.cast::<T>(), name))
+}
+
 /// One kind of plugin: its version probe, entry symbol and the ABI version this agent speaks.
 struct PluginKind {
     what: &'static str,
@@ -127,11 +163,11 @@ pub fn open_library(path: &Path) -> Result<OpenedLibrary> {
             .map_err(|e| plugin_error(path, format!("cannot load the library: {e}")))?,
     );
     let hand = match entry(path, &library, &HAND)? {
-        Some(e) => Some(HandLibrary::from_entry(path, &library, e)?),
+        Some(e) => Some(HandLibrary::from_entry(path, &library, e, &HAND)?),
         None => None,
     };
     let planner = match entry(path, &library, &PLANNER)? {
-        Some(e) => Some(PlannerLibrary::from_entry(path, &library, e)?),
+        Some(e) => Some(PlannerLibrary::from_entry(path, &library, e, &PLANNER)?),
         None => None,
     };
     if hand.is_none() && planner.is_none() {
@@ -266,5 +302,61 @@ impl ErrorStorage {
             (true, STATUS_PANIC) => "the plugin panicked".into(),
             (true, _) => format!("the plugin failed (status {status})"),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn head(abi_version: u32, struct_size: usize, name: &'static [u8]) -> TableHead {
+        TableHead {
+            abi_version,
+            struct_size: struct_size as u32,
+            name: RawBytes {
+                ptr: name.as_ptr(),
+                len: name.len(),
+            },
+        }
+    }
+
+    fn check(head: &TableHead) -> Result<String> {
+        let entry = (head as *const TableHead).cast::<c_void>();
+        checked_table::<hand_api::abi::HandVTable>(Path::new("libodd.so"), entry, &HAND)
+            .map(|(_, name)| name)
+    }
+
+    #[test]
+    fn a_function_table_of_another_version_or_size_is_refused_with_what_it_is() {
+        let size = std::mem::size_of::<hand_api::abi::HandVTable>();
+        assert_eq!(check(&head(HAND.version, size, b"odd")).unwrap(), "odd");
+
+        let shorter = check(&head(HAND.version, size - 8, b"odd")).unwrap_err();
+        let message = shorter.to_string();
+        assert!(message.contains("libodd.so"), "{message}");
+        assert!(
+            message.contains(&format!("size {}", size - 8)) && message.contains(&size.to_string()),
+            "{message}"
+        );
+
+        let newer = check(&head(HAND.version + 1, size, b"odd")).unwrap_err();
+        assert!(
+            newer.to_string().contains(&format!(
+                "hand function table of ABI version {}",
+                HAND.version + 1
+            )),
+            "{newer}"
+        );
+
+        let null = checked_table::<hand_api::abi::HandVTable>(
+            Path::new("libodd.so"),
+            std::ptr::null(),
+            &HAND,
+        )
+        .unwrap_err();
+        assert!(null.to_string().contains("no function table"), "{null}");
+
+        let not_utf8 = check(&head(HAND.version, size, b"\xff\xfe")).unwrap_err();
+        assert!(not_utf8.to_string().contains("not UTF-8"), "{not_utf8}");
     }
 }

@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use hand_api::ffi::{RawBytes, STATUS_OK};
-use planner_api::abi::{PLANNER_ABI_VERSION, PlannerVTable};
+use planner_api::abi::PlannerVTable;
 use planner_api::{PlanRequest, PlanResponse, Planner, PlannerError};
 
-use super::{ErrorStorage, plugin_error, plugin_name};
+use super::{ErrorStorage, PluginKind, checked_table};
 use crate::error::{AgentError, Result};
 
 /// An opened planner plugin library.
@@ -24,33 +24,17 @@ unsafe impl Send for PlannerLibrary {}
 unsafe impl Sync for PlannerLibrary {}
 
 impl PlannerLibrary {
+    /// A planner plugin in an opened library (its entry found by [`super::open_library`]).
     pub(super) fn from_entry(
         path: &Path,
         library: &Arc<libloading::Library>,
         entry: *const c_void,
+        kind: &PluginKind,
     ) -> Result<PlannerLibrary> {
-        let vtable = entry.cast::<PlannerVTable>();
-        // SAFETY: a non-null pointer from the entry points at a static vtable.
-        let table = unsafe { vtable.as_ref() }
-            .ok_or_else(|| plugin_error(path, "the entry returned no function table"))?;
-        if table.abi_version != PLANNER_ABI_VERSION
-            || table.struct_size as usize != std::mem::size_of::<PlannerVTable>()
-        {
-            return Err(plugin_error(
-                path,
-                format!(
-                    "planner function table of ABI version {} and size {} (expected {} and {})",
-                    table.abi_version,
-                    table.struct_size,
-                    PLANNER_ABI_VERSION,
-                    std::mem::size_of::<PlannerVTable>()
-                ),
-            ));
-        }
+        let (vtable, name) = checked_table::<PlannerVTable>(path, entry, kind)?;
         Ok(PlannerLibrary {
             path: path.to_path_buf(),
-            // SAFETY: static name bytes of the plugin.
-            name: unsafe { plugin_name(path, table.name)? },
+            name,
             library: Arc::clone(library),
             vtable,
         })
