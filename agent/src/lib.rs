@@ -4,6 +4,9 @@
 //! Nothing here is specific to a hand: hands come from plugins (`plugin_host`) through the
 //! [`hand_api`] emulator interface.
 
+// Checks are written `!(a <= b)` on purpose: they also reject NaN, which `a > b` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod bench;
 pub mod colliders;
 pub mod compare;

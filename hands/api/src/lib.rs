@@ -9,6 +9,9 @@
 //! URDF ([`SynergyHandModel::from_urdf`]) and a hand overrides only what differs through
 //! [`SynergyHooks`] (a configuration-dependent `R(q)`, a command mapping).
 
+// Checks are written `!(a <= b)` on purpose: they also reject NaN, which `a > b` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod abi;
 mod description;
 mod emulator;

@@ -738,11 +738,11 @@ impl<H: SynergyHooks> HandEmulator for SynergyHand<H> {
 
         // 4. Joint laws. The diagonal of E is the host's implicit spring; any off-diagonal
         //    coupling is applied explicitly.
-        for j in 0..joints.len() {
+        for (j, joint) in joints.iter().enumerate() {
             output.torque[j] = 0.0;
             output.stiffness[j] = 0.0;
             output.target[j] = input.q[j];
-            output.damping[j] = joints[j].damping;
+            output.damping[j] = joint.damping;
             output.equilibrium[j] = input.q[j];
         }
         let e = self.synergy.e();

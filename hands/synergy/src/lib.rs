@@ -23,6 +23,9 @@
 //! a tendon displacement ([`ActuatorServo`]). The hand plugin API builds the per-substep
 //! emulator on top of it.
 
+// Checks are written `!(a <= b)` on purpose: they also reject NaN, which `a > b` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod error;
 mod model;
 mod servo;
