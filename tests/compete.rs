@@ -254,3 +254,42 @@ fn a_failed_grasp_under_the_shelf_roof_backs_out_without_hitting_it() {
         .expect("seed 7 draws the cracker box");
     assert!(cracker_box["attempts"].as_u64() >= Some(2), "{cracker_box}");
 }
+
+/// Seed 6 of the YCB shelf: the SoftHand lifted the large clamp 1.8 cm in the shelf, and on the
+/// way out the clamp settled lower in the compliant grasp; the agent judged it lost because
+/// its centre was no longer above its start, opened the hand outside the shelf and let it
+/// fall (into the box, by luck). An object that comes out with the hand is now held, however
+/// it settled in the grasp, and carried to the box.
+#[test]
+fn an_object_that_settles_in_the_hand_on_the_way_out_is_carried_to_the_box() {
+    let dir = test_support::scratch_dir("shelf-sag");
+    let ycb = test_support::shared_file("objects/ycb-elpis");
+    let shelf = std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml"))
+        .unwrap()
+        .replace("time_limit = 300.0", "time_limit = 20.0")
+        .replace(
+            "set = \"builtin\"",
+            &format!("set = {:?}", ycb.to_str().unwrap()),
+        );
+    let scene = dir.join("shelf-ycb.toml");
+    std::fs::write(&scene, shelf).unwrap();
+    let report = json(&agent(&[
+        "compete",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--hand",
+        "softhand",
+        "--seed",
+        "6",
+        "--json",
+    ]));
+    let run = &report["runs"][0];
+    let clamp = run["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["name"] == "large_clamp")
+        .expect("seed 6 draws the large clamp");
+    assert_eq!(clamp["handling"], "lifted", "{clamp}");
+    assert_eq!(clamp["placement"], "scored", "{clamp}");
+}

@@ -1071,14 +1071,39 @@ fn pick(
     let rise = agent.object_centre(i).z - before.z;
     let lifted = rise > 0.5 * lift;
     agent.event("lifted", &format!("the object rose {rise:.3} m"))?;
-    if lifted && in_shelf {
-        agent.event("retract", "out of the shelf")?;
-        let mut out = *agent.sim.world.wrist();
-        out.translation.vector.y -= 0.35;
-        agent.move_wrist(out)?;
+    if !lifted {
+        return Ok(false);
     }
-    Ok(lifted && agent.object_centre(i).z > before.z + 0.5 * lift)
+    if !in_shelf {
+        return Ok(true);
+    }
+    // Out of the shelf: the object is held if it came along with the hand, wherever it has
+    // settled in the compliant grasp (one that sags in the hand is still carried; one that
+    // slipped out stays behind or falls).
+    let in_hand = |agent: &Agent<'_>| {
+        agent
+            .sim
+            .world
+            .wrist()
+            .inverse_transform_point(&agent.object_centre(i).into())
+            .coords
+    };
+    let held_at = in_hand(agent);
+    agent.event("retract", "out of the shelf")?;
+    let mut out = *agent.sim.world.wrist();
+    out.translation.vector.y -= 0.35;
+    agent.move_wrist(out)?;
+    let slipped = (in_hand(agent) - held_at).norm();
+    agent.event(
+        "retracted",
+        &format!("the object moved {slipped:.3} m in the hand"),
+    )?;
+    Ok(slipped < MAX_SLIP_IN_HAND)
 }
+
+/// How far an object may move in the hand on the way out of the shelf and still count as
+/// held, m: a compliant grasp lets it settle a few centimetres.
+const MAX_SLIP_IN_HAND: f64 = 0.05;
 
 /// Carries the held object over the destination at carry height, shakes, opens.
 fn place(agent: &mut Agent<'_>, destination: Vector3<f64>) -> std::result::Result<(), Stop> {
