@@ -658,7 +658,9 @@ fn compete(args: &CompeteArgs) -> Result<ExitCode> {
         if !args.json {
             let placed = report.objects.iter().filter(|o| o.scored()).count();
             out!(
-                "run {run} (seed {seed}): score {:+.1}  {placed}/{} objects  ({:.1} s simulated in {:.1} s, {:.1}x){}",
+                "run {}/{} (seed {seed}): score {:+.1}  {placed}/{} objects  ({:.1} s simulated in {:.1} s, {:.1}x){}",
+                run + 1,
+                args.runs,
                 report.score,
                 report.objects.len(),
                 report.sim_time_s,
