@@ -161,15 +161,19 @@ pub fn urdf() -> String {
                 damping: SWIVEL_DAMPING,
                 effort: 10.0,
             });
-            // The swivel drum between the base top and the proximal joint.
+            // The swivel drum on the base top, under the proximal joint. It ends 1 mm below the
+            // palm pad's surface, so that an object on the palm rests on the pad, as in the
+            // Klamp't model, whose pad has 5 mm of collision padding; reaching up to the joint it
+            // stood 3.6 mm proud of the pad and touched every object on the palm.
+            let drum = PALM_SURFACE_Z - 0.001 - SWIVEL_ORIGINS[finger - 1][2];
             u.solid_link(
                 &swivel,
                 &Solid {
                     shape: Shape::Cylinder {
                         radius: 0.0175,
-                        length: PROXIMAL_FROM_SWIVEL[2],
+                        length: drum,
                     },
-                    origin: Origin::at([0.0, 0.0, PROXIMAL_FROM_SWIVEL[2] / 2.0]),
+                    origin: Origin::at([0.0, 0.0, drum / 2.0]),
                     mass: SWIVEL_MASS,
                 },
             );
