@@ -177,23 +177,24 @@ fn every_object_says_how_the_agent_s_turn_with_it_ended() {
     assert_eq!(hurried["attempts"].as_u64(), Some(1), "{hurried}");
 }
 
-/// Regression: 60 ms into the YCB shelf of seed 5 the contact manifold between thin convex
-/// parts of the scissors and the spatula reported a 21.6 mm overlap where the bodies barely
-/// touched, and the run ended as unstable before the agent moved. Deep manifold points are now
-/// confirmed by an exact query of the pair.
-#[test]
-fn thin_parts_in_contact_do_not_end_a_shelf_run() {
-    let dir = test_support::scratch_dir("thin-parts");
+/// One SoftHand run (`agent compete --json`) of the shelf scene with random YCB objects from the
+/// shared data, the scene's time limit cut to `time_limit` s; the run's report.
+fn softhand_ycb_shelf_run(name: &str, time_limit: f64, seed: u64) -> serde_json::Value {
+    let dir = test_support::scratch_dir(name);
     let ycb = test_support::shared_file("objects/ycb-elpis");
     let shelf = std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml"))
         .unwrap()
-        .replace("time_limit = 300.0", "time_limit = 1.0")
+        .replace(
+            "time_limit = 300.0",
+            &format!("time_limit = {time_limit:.1}"),
+        )
         .replace(
             "set = \"builtin\"",
             &format!("set = {:?}", ycb.to_str().unwrap()),
         );
     let scene = dir.join("shelf-ycb.toml");
     std::fs::write(&scene, shelf).unwrap();
+    let seed = seed.to_string();
     let report = json(&agent(&[
         "compete",
         "--scene",
@@ -201,10 +202,19 @@ fn thin_parts_in_contact_do_not_end_a_shelf_run() {
         "--hand",
         "softhand",
         "--seed",
-        "5",
+        &seed,
         "--json",
     ]));
-    let run = &report["runs"][0];
+    report["runs"][0].clone()
+}
+
+/// Regression: 60 ms into the YCB shelf of seed 5 the contact manifold between thin convex
+/// parts of the scissors and the spatula reported a 21.6 mm overlap where the bodies barely
+/// touched, and the run ended as unstable before the agent moved. Deep manifold points are now
+/// confirmed by an exact query of the pair.
+#[test]
+fn thin_parts_in_contact_do_not_end_a_shelf_run() {
+    let run = &softhand_ycb_shelf_run("thin-parts", 1.0, 5);
     let names: Vec<_> = run["objects"]
         .as_array()
         .unwrap()
@@ -222,29 +232,8 @@ fn thin_parts_in_contact_do_not_end_a_shelf_run() {
 /// stays at the height the attempt lifted to, which the grasp filter checked.
 #[test]
 fn a_failed_grasp_under_the_shelf_roof_backs_out_without_hitting_it() {
-    let dir = test_support::scratch_dir("shelf-roof");
-    let ycb = test_support::shared_file("objects/ycb-elpis");
     // Long enough for the plate's three attempts and two of the cracker box's.
-    let shelf = std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml"))
-        .unwrap()
-        .replace("time_limit = 300.0", "time_limit = 45.0")
-        .replace(
-            "set = \"builtin\"",
-            &format!("set = {:?}", ycb.to_str().unwrap()),
-        );
-    let scene = dir.join("shelf-ycb.toml");
-    std::fs::write(&scene, shelf).unwrap();
-    let report = json(&agent(&[
-        "compete",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--hand",
-        "softhand",
-        "--seed",
-        "7",
-        "--json",
-    ]));
-    let run = &report["runs"][0];
+    let run = &softhand_ycb_shelf_run("shelf-roof", 45.0, 7);
     assert_eq!(run["unstable"].as_bool(), Some(false), "{run}");
     let cracker_box = run["objects"]
         .as_array()
@@ -262,28 +251,7 @@ fn a_failed_grasp_under_the_shelf_roof_backs_out_without_hitting_it() {
 /// it settled in the grasp, and carried to the box.
 #[test]
 fn an_object_that_settles_in_the_hand_on_the_way_out_is_carried_to_the_box() {
-    let dir = test_support::scratch_dir("shelf-sag");
-    let ycb = test_support::shared_file("objects/ycb-elpis");
-    let shelf = std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml"))
-        .unwrap()
-        .replace("time_limit = 300.0", "time_limit = 20.0")
-        .replace(
-            "set = \"builtin\"",
-            &format!("set = {:?}", ycb.to_str().unwrap()),
-        );
-    let scene = dir.join("shelf-ycb.toml");
-    std::fs::write(&scene, shelf).unwrap();
-    let report = json(&agent(&[
-        "compete",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--hand",
-        "softhand",
-        "--seed",
-        "6",
-        "--json",
-    ]));
-    let run = &report["runs"][0];
+    let run = &softhand_ycb_shelf_run("shelf-sag", 20.0, 6);
     let clamp = run["objects"]
         .as_array()
         .unwrap()
