@@ -208,6 +208,16 @@ fn softhand_ycb_shelf_run(name: &str, time_limit: f64, seed: u64) -> serde_json:
     report["runs"][0].clone()
 }
 
+/// The outcome of the object called `name` in a run's report.
+fn object_named<'a>(run: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
+    run["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["name"] == name)
+        .unwrap_or_else(|| panic!("the run drew no {name}: {run}"))
+}
+
 /// Regression: 60 ms into the YCB shelf of seed 5 the contact manifold between thin convex
 /// parts of the scissors and the spatula reported a 21.6 mm overlap where the bodies barely
 /// touched, and the run ended as unstable before the agent moved. Deep manifold points are now
@@ -235,12 +245,7 @@ fn a_failed_grasp_under_the_shelf_roof_backs_out_without_hitting_it() {
     // Long enough for the plate's three attempts and two of the cracker box's.
     let run = &softhand_ycb_shelf_run("shelf-roof", 45.0, 7);
     assert_eq!(run["unstable"].as_bool(), Some(false), "{run}");
-    let cracker_box = run["objects"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|o| o["name"] == "cracker_box")
-        .expect("seed 7 draws the cracker box");
+    let cracker_box = object_named(run, "cracker_box");
     assert!(cracker_box["attempts"].as_u64() >= Some(2), "{cracker_box}");
 }
 
@@ -252,12 +257,7 @@ fn a_failed_grasp_under_the_shelf_roof_backs_out_without_hitting_it() {
 #[test]
 fn an_object_that_settles_in_the_hand_on_the_way_out_is_carried_to_the_box() {
     let run = &softhand_ycb_shelf_run("shelf-sag", 20.0, 6);
-    let clamp = run["objects"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|o| o["name"] == "large_clamp")
-        .expect("seed 6 draws the large clamp");
+    let clamp = object_named(run, "large_clamp");
     assert_eq!(clamp["handling"], "lifted", "{clamp}");
     assert_eq!(clamp["placement"], "scored", "{clamp}");
 }

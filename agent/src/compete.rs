@@ -903,9 +903,7 @@ impl GraspFilter {
         )
         .filter(|g| !self.walled_off(g, object_centre))
     }
-}
 
-impl GraspFilter {
     /// Whether scenery lies on the segment from the grasp frame to the object's centre. A top
     /// grasp of an object taller than the shelf's clearance, backed off until the open hand
     /// clears the roof, ends over the roof and closes on it (the bleach bottle of the shelf's

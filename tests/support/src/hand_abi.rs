@@ -13,11 +13,7 @@ use hand_api::abi::{
 /// The `cdylib` of package `name` built for this test run (`target/<profile>/deps/` or
 /// `target/<profile>/`).
 pub fn library_path(name: &str) -> PathBuf {
-    let file = format!(
-        "{}{name}{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    );
+    let file = crate::library_file_name(name);
     let profile = crate::target_profile_dir();
     [profile.join("deps").join(&file), profile.join(&file)]
         .into_iter()
@@ -56,7 +52,7 @@ pub fn describe_through_the_abi(name: &str, config_json: &str) -> (String, HandD
         std::mem::size_of::<HandVTable>()
     );
     // SAFETY: the name is static bytes of the library.
-    let plugin_name = unsafe { std::slice::from_raw_parts(table.name.ptr, table.name.len) };
+    let plugin_name = unsafe { hand_api::ffi::bytes(table.name) };
     let plugin_name = String::from_utf8(plugin_name.to_vec()).expect("a UTF-8 name");
 
     let mut message = vec![0u8; 1024];
@@ -91,7 +87,7 @@ pub fn describe_through_the_abi(name: &str, config_json: &str) -> (String, HandD
             "describe: {}",
             String::from_utf8_lossy(&message[..error.len])
         );
-        let bytes = std::slice::from_raw_parts(json.ptr, json.len);
+        let bytes = hand_api::ffi::bytes(json);
         let description: HandDescription = serde_json::from_slice(bytes).expect("a description");
         (table.destroy)(instance);
         description

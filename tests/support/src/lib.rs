@@ -68,6 +68,15 @@ pub fn target_profile_dir() -> PathBuf {
     deps.parent().expect("profile dir").to_path_buf()
 }
 
+/// The file name of shared library `lib_name` on this platform (`lib<name>.so` on Linux).
+pub fn library_file_name(lib_name: &str) -> String {
+    format!(
+        "{}{lib_name}{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    )
+}
+
 /// Builds a plugin crate that is not part of the workspace (as a user would build their own
 /// hand) into `target/fixture-plugins`, offline, and returns the path of its shared library.
 /// Panics with cargo's output if the build fails.
@@ -87,12 +96,7 @@ pub fn build_plugin(crate_dir: &Path, lib_name: &str) -> PathBuf {
         crate_dir.display(),
         String::from_utf8_lossy(&output.stderr)
     );
-    let file = format!(
-        "{}{lib_name}{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    );
-    let path = target.join("debug").join(file);
+    let path = target.join("debug").join(library_file_name(lib_name));
     assert!(
         path.is_file(),
         "the build did not produce {}",
