@@ -180,22 +180,39 @@ fn every_object_says_how_the_agent_s_turn_with_it_ended() {
 /// One SoftHand run (`agent compete --json`) of the shelf scene with random YCB objects from the
 /// shared data, the scene's time limit cut to `time_limit` s; the run's report.
 fn softhand_ycb_shelf_run(name: &str, time_limit: f64, seed: u64) -> serde_json::Value {
+    softhand_ycb_shelf_run_with(name, time_limit, seed, &[], &[]).0
+}
+
+/// As [`softhand_ycb_shelf_run`], with `(from, to)` replacements made in the scene file and
+/// `extra` arguments to `agent compete`; also returns the agent's debug log (its events).
+fn softhand_ycb_shelf_run_with(
+    name: &str,
+    time_limit: f64,
+    seed: u64,
+    edits: &[(&str, &str)],
+    extra: &[&str],
+) -> (serde_json::Value, String) {
     let dir = test_support::scratch_dir(name);
     let ycb = test_support::shared_file("objects/ycb-elpis");
-    let shelf = std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml"))
-        .unwrap()
-        .replace(
-            "time_limit = 300.0",
-            &format!("time_limit = {time_limit:.1}"),
-        )
-        .replace(
-            "set = \"builtin\"",
-            &format!("set = {:?}", ycb.to_str().unwrap()),
-        );
+    let mut shelf =
+        std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml"))
+            .unwrap()
+            .replace(
+                "time_limit = 300.0",
+                &format!("time_limit = {time_limit:.1}"),
+            )
+            .replace(
+                "set = \"builtin\"",
+                &format!("set = {:?}", ycb.to_str().unwrap()),
+            );
+    for (from, to) in edits {
+        assert!(shelf.contains(from), "the shelf scene has no '{from}'");
+        shelf = shelf.replace(from, to);
+    }
     let scene = dir.join("shelf-ycb.toml");
     std::fs::write(&scene, shelf).unwrap();
     let seed = seed.to_string();
-    let report = json(&agent(&[
+    let mut args = vec![
         "compete",
         "--scene",
         scene.to_str().unwrap(),
@@ -204,8 +221,67 @@ fn softhand_ycb_shelf_run(name: &str, time_limit: f64, seed: u64) -> serde_json:
         "--seed",
         &seed,
         "--json",
-    ]));
-    report["runs"][0].clone()
+    ];
+    args.extend_from_slice(extra);
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_agent"))
+        .args(&args)
+        .env_remove("GRASP_HAND_PATH")
+        .env("AGENT_LOG", "agent=debug")
+        .output()
+        .expect("run agent");
+    let report = json(&output);
+    let events = String::from_utf8_lossy(&output.stderr).into_owned();
+    (report["runs"][0].clone(), events)
+}
+
+/// One named YCB object alone on the shelf, placed at random in `region` (x and y ranges of
+/// the scene's `region_min` and `region_max`), with the leftovers pushed off.
+fn softhand_pushes_lone_object(
+    name: &str,
+    object: &str,
+    region: [&str; 2],
+) -> (serde_json::Value, String) {
+    let names = format!("count = 1\nnames = [{object:?}]");
+    let region_min = format!("region_min = [{}]", region[0]);
+    let region_max = format!("region_max = [{}]", region[1]);
+    softhand_ycb_shelf_run_with(
+        name,
+        120.0,
+        1,
+        &[
+            ("count = 3", &names),
+            ("region_min = [-0.2, 0.4]", &region_min),
+            ("region_max = [0.2, 0.8]", &region_max),
+        ],
+        &["--push-leftovers"],
+    )
+}
+
+/// A ball no SoftHand grasp lifts is pushed off the shelf's open side by the open hand and
+/// lands in the box.
+#[test]
+fn a_ball_the_hand_cannot_lift_is_pushed_off_the_shelf_into_the_box() {
+    let (run, _) = &softhand_pushes_lone_object("push-orange", "orange", ["-0.1, 0.5", "0.1, 0.7"]);
+    let orange = object_named(run, "orange");
+    assert_eq!(orange["handling"], "pushed", "{orange}");
+    assert_eq!(orange["placement"], "scored", "{orange}");
+    assert_eq!(run["score"].as_f64(), Some(5.0), "{run}");
+}
+
+/// A flat object against the back wall leaves the hand no room behind it: it is dragged
+/// forward under the palm first, then pushed off into the box.
+#[test]
+fn an_object_against_the_back_wall_is_dragged_forward_then_pushed_off() {
+    let (run, events) =
+        &softhand_pushes_lone_object("drag-marker", "large_marker", ["-0.1, 0.7", "0.1, 0.8"]);
+    let marker = object_named(run, "large_marker");
+    assert_eq!(marker["handling"], "pushed", "{marker}");
+    assert_eq!(marker["placement"], "scored", "{marker}");
+    let drag = events.find("dragged large_marker").expect("a drag");
+    let push = events
+        .find("push large_marker: off the shelf")
+        .expect("a push");
+    assert!(drag < push, "{events}");
 }
 
 /// The outcome of the object called `name` in a run's report.

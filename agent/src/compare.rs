@@ -54,6 +54,10 @@ pub struct CompareArgs {
     /// Replace the scenes' object set (a dataset directory, or `builtin`).
     #[arg(long, value_name = "DIR")]
     pub objects: Option<String>,
+    /// Shelf scenes: after the grasp attempts, push the objects left on the shelf off its open
+    /// side toward the box (as `agent compete --push-leftovers`).
+    #[arg(long = "push-leftovers")]
+    pub push_leftovers: bool,
     /// Grasp database of a hand, as HAND=FILE (built with `agent db build` for that hand);
     /// repeatable, also for one hand (its databases' grasps in the order given, as `agent
     /// compete --db A --db B`). Used by the `db` and `db:PLANNER` grasp sources.
@@ -359,7 +363,7 @@ fn csv_num(v: Option<f64>) -> String {
 }
 
 /// The CSV header of [`render_csv`].
-pub const CSV_HEADER: &str = "hand,planner,scene,task,runs,errors,objects,successes,success_rate,ci_low,ci_high,mean_score,sd_score,grasped,mean_time_to_grasp_s,mean_sim_time_s,mean_wall_time_s,rtf,unstable_runs,lifted,not_lifted,moved_away,no_usable_grasp,left_start,not_reached";
+pub const CSV_HEADER: &str = "hand,planner,scene,task,runs,errors,objects,successes,success_rate,ci_low,ci_high,mean_score,sd_score,grasped,mean_time_to_grasp_s,mean_sim_time_s,mean_wall_time_s,rtf,unstable_runs,lifted,pushed,not_lifted,moved_away,no_usable_grasp,left_start,not_reached";
 
 /// One header line and one line per cell; missing values are empty.
 pub fn render_csv(c: &Comparison) -> String {
@@ -826,7 +830,11 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
                         entry,
                         &args.hand_path,
                         instance.clone(),
-                        seed,
+                        RunParams {
+                            seed,
+                            push_leftovers: args.push_leftovers,
+                            ..RunParams::default()
+                        },
                         &sim,
                         args.rolling_joints,
                         log,
@@ -939,7 +947,7 @@ fn play_one(
     entry: &str,
     plugin_dirs: &[PathBuf],
     instance: crate::scene::SceneInstance,
-    seed: u64,
+    params: RunParams,
     sim: &SimConfig,
     rolling: RollingJoints,
     log: Option<PathBuf>,
@@ -956,15 +964,19 @@ fn play_one(
         &[]
     };
     let in_shelf = instance.file.shelf.is_some();
-    let mut grasps = grasp_source(planner, plugin_dirs, &model, in_shelf, seed, databases)?;
+    let mut grasps = grasp_source(
+        planner,
+        plugin_dirs,
+        &model,
+        in_shelf,
+        params.seed,
+        databases,
+    )?;
     run_competition(RunSetup {
         scene: instance,
         hand: emulator,
         grasps: grasps.as_mut(),
-        params: RunParams {
-            seed,
-            ..RunParams::default()
-        },
+        params,
         sim: sim.clone(),
         rolling,
         log,
@@ -1136,11 +1148,10 @@ mod tests {
         assert_eq!(lines[1].split(',').count(), columns);
         assert!(lines[1].starts_with("softhand,top,balls,balls,2,0,20,5,0.250000,"));
         // The handling counts summed over the cell's runs, last.
-        assert!(
-            CSV_HEADER
-                .ends_with(",lifted,not_lifted,moved_away,no_usable_grasp,left_start,not_reached")
-        );
-        assert!(lines[1].ends_with(",5,15,0,0,0,0"), "{}", lines[1]);
+        assert!(CSV_HEADER.ends_with(
+            ",lifted,pushed,not_lifted,moved_away,no_usable_grasp,left_start,not_reached"
+        ));
+        assert!(lines[1].ends_with(",5,0,15,0,0,0,0"), "{}", lines[1]);
         // A label with a comma is quoted; missing values are empty.
         assert!(lines[2].starts_with("softhand,\"mvbb, tuned\",balls,balls,0,1,0,0,,,,"));
     }

@@ -2,13 +2,14 @@
 //!
 //! The agent is a sequence of motions of the moving base (minimum-jerk, speed-limited) and hand
 //! commands, each phase logged as an event. For the shelf (paper section 7.2): for every object,
-//! take its grasps (filtered against the scenery), turn the hand to the grasp orientation in
-//! front of the shelf, raised, approach linearly into the shelf, lower, grasp, lift, retract,
-//! carry the object over the box, shake, open; retry with the next grasp if the object did not
-//! come along. For the balls: for every ball, from the top layer down, grasp it from above, lift
-//! it over the wall, carry it over the second box, open. A run ends when every object has been
-//! handled, the agent gives up, or the scene's time limit passes; then the hand lets go, moves
-//! away, everything settles for 1 s, and the scene is scored.
+//! take its grasps (filtered against the scenery), turn the hand to the grasp orientation in front
+//! of the shelf, raised, approach linearly into the shelf, lower, grasp, lift, retract, carry the
+//! object over the box, shake, open; retry with the next grasp if the object did not come along;
+//! with `push_leftovers`, then push what is left on the shelf off its open side toward the box. For
+//! the balls: for every ball, from the top layer down, grasp it from above, lift it over the wall,
+//! carry it over the second box, open. A run ends when every object has been handled, the agent
+//! gives up, or the scene's time limit passes; then the hand lets go, moves away, everything
+//! settles for 1 s, and the scene is scored.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::path::PathBuf;
@@ -154,8 +155,11 @@ impl GraspSource for TopGrasp {
     }
 }
 
+/// An axis-aligned box: its lowest and highest corners.
+pub type Bounds = (Vector3<f64>, Vector3<f64>);
+
 /// The world-frame bounding box of an object at a pose.
-pub fn world_aabb(object: &ObjectModel, pose: &Isometry3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+pub fn world_aabb(object: &ObjectModel, pose: &Isometry3<f64>) -> Bounds {
     let (mut lo, mut hi) = (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN));
     for v in &object.visual.vertices {
         let p = (pose * v).coords;
@@ -178,6 +182,9 @@ pub struct RunParams {
     pub carry_height: f64,
     /// Distance the hand approaches from, along its approach axis, for the scenery filter, m.
     pub approach_distance: f64,
+    /// Shelf task: once every object has had its grasp attempts, push each one still on the
+    /// shelf off its open side toward the box with the open hand ([`push_off`]).
+    pub push_leftovers: bool,
 }
 
 impl Default for RunParams {
@@ -189,6 +196,7 @@ impl Default for RunParams {
             attempts_per_object: 3,
             carry_height: 0.55,
             approach_distance: 0.1,
+            push_leftovers: false,
         }
     }
 }
@@ -224,12 +232,16 @@ pub enum Handling {
     MovedAway,
     /// Lifted and carried to the destination (or, in the lift task, held up).
     Lifted,
+    /// No grasp lifted it; then pushed off the shelf's open side toward the box
+    /// (`--push-leftovers`).
+    Pushed,
 }
 
 /// How many objects' turns ended each way ([`Handling`]), for summaries of many runs.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct HandlingCounts {
     pub lifted: usize,
+    pub pushed: usize,
     pub not_lifted: usize,
     pub moved_away: usize,
     pub no_usable_grasp: usize,
@@ -243,6 +255,7 @@ impl HandlingCounts {
         for h in handlings {
             *match h {
                 Handling::Lifted => &mut counts.lifted,
+                Handling::Pushed => &mut counts.pushed,
                 Handling::NotLifted => &mut counts.not_lifted,
                 Handling::MovedAway => &mut counts.moved_away,
                 Handling::NoUsableGrasp => &mut counts.no_usable_grasp,
@@ -254,9 +267,10 @@ impl HandlingCounts {
     }
 
     /// The counts in field order (the order of `compare.csv`'s last columns).
-    pub fn values(&self) -> [usize; 6] {
+    pub fn values(&self) -> [usize; 7] {
         [
             self.lifted,
+            self.pushed,
             self.not_lifted,
             self.moved_away,
             self.no_usable_grasp,
@@ -268,6 +282,7 @@ impl HandlingCounts {
     pub fn sum(&self, other: &HandlingCounts) -> HandlingCounts {
         HandlingCounts {
             lifted: self.lifted + other.lifted,
+            pushed: self.pushed + other.pushed,
             not_lifted: self.not_lifted + other.not_lifted,
             moved_away: self.moved_away + other.moved_away,
             no_usable_grasp: self.no_usable_grasp + other.no_usable_grasp,
@@ -336,6 +351,8 @@ struct Agent<'a> {
     closed: Vec<f64>,
     /// Which grasps the hand can use in this scene.
     filter: GraspFilter,
+    /// The collision shapes of the hand's base (its palm) in the grasp frame.
+    palm: Vec<(Isometry3<f64>, CollisionShape)>,
 }
 
 fn min_jerk(s: f64) -> f64 {
@@ -436,6 +453,14 @@ impl Agent<'_> {
         let force: f64 = contacts.iter().map(|c| c.contact.force.norm()).sum();
         let depth = contacts.iter().map(|c| c.contact.depth).fold(0.0, f64::max);
         force > GUARD_FORCE || depth > GUARD_DEPTH
+    }
+
+    /// Whether the hand's base (its palm and everything welded to it) touches anything.
+    fn palm_touches(&self) -> bool {
+        self.sim
+            .hand
+            .as_ref()
+            .is_some_and(|hand| hand.physics.contacts().iter().any(|c| c.body == 0))
     }
 
     fn hold(&mut self, duration: f64) -> std::result::Result<(), Stop> {
@@ -582,6 +607,15 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         params.approach_distance,
         scene.file.shelf.is_some(),
     );
+    let to_grasp = model.grasp_frame.inverse();
+    let palm = (model.bodies[0].collision.iter())
+        .map(|c| {
+            (
+                to_grasp * model.bodies[0].rest_pose * c.pose,
+                c.shape.clone(),
+            )
+        })
+        .collect();
     let open = model.description.open_command.clone();
     let closed = model.description.command_at(1.0);
     let grasp_frame = model.grasp_frame;
@@ -621,6 +655,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         open,
         closed,
         filter,
+        palm,
     };
     let n = scene.objects.len();
     let mut progress = vec![ObjectProgress::default(); n];
@@ -813,7 +848,542 @@ fn play(
             }
         }
     }
+    if let Some(shelf) = scene
+        .file
+        .shelf
+        .as_ref()
+        .filter(|_| agent.params.push_leftovers)
+    {
+        push_leftovers(agent, scene, shelf, progress)?;
+    }
     Ok(())
+}
+
+/// Speed at which [`push_off`] sends an object over the shelf's front edge, m/s: from the
+/// competition's shelf floor (0.705 m) an object leaving at 1 m/s falls about 0.38 m forward,
+/// into the middle of the box in front of it, which starts 0.15 m from the edge.
+const PUSH_SPEED: f64 = 1.0;
+/// Gaps the open hand keeps while it gets behind an object: above the objects it passes over,
+/// behind the object, and above the shelf floor while pushing, m.
+const PUSH_CLEARANCE: f64 = 0.015;
+const PUSH_FLOOR_GAP: f64 = 0.008;
+
+/// Pushes the objects still on the shelf off its open side, front objects first, for the
+/// objects that no grasp lifted: round ones roll out of a weak hand's grasp, but roll off an
+/// edge as well as anything. An object with another one lying where the hand would go behind
+/// it is pushed together with that one; one too near the back wall for the hand to get behind
+/// it is dragged forward first ([`drag_forward`]). The shelf task has no penalty for what falls
+/// beside the box.
+fn push_leftovers(
+    agent: &mut Agent<'_>,
+    scene: &SceneInstance,
+    shelf: &crate::scene::BoxSpec,
+    progress: &mut [ObjectProgress],
+) -> std::result::Result<(), Stop> {
+    let interior = ShelfInterior::of(shelf);
+    let paddle = Paddle::of(&agent.filter.hand);
+    let top_hands = TopHands::of(&agent.filter.hand, &agent.palm);
+    let on_shelf = |agent: &Agent<'_>, i: usize| on_or_in(shelf, &agent.object_centre(i));
+    let n = scene.objects.len();
+    let mut tried: Vec<bool> = (0..n)
+        .map(|i| progress[i].handling == Handling::Lifted)
+        .collect();
+    let mut drags = vec![0usize; n];
+    let mut reasons: Vec<Option<NoRoom>> = vec![None; n];
+    loop {
+        let mut order: Vec<usize> = (0..n)
+            .filter(|&i| !tried[i] && on_shelf(agent, i))
+            .collect();
+        order.sort_by(|&a, &b| {
+            agent
+                .object_centre(a)
+                .y
+                .total_cmp(&agent.object_centre(b).y)
+        });
+        let mut progressed = false;
+        for i in order {
+            if !on_shelf(agent, i) {
+                continue;
+            }
+            // The object, and the ones behind it that the hand must push along with it.
+            let mut group = vec![i];
+            let outcome = loop {
+                let others: Vec<usize> = (0..n)
+                    .filter(|&k| !group.contains(&k) && on_shelf(agent, k))
+                    .collect();
+                let bounds_of =
+                    |k: usize| world_aabb(&scene.objects[k].model, &agent.sim.world.object_pose(k));
+                let bounds: Vec<_> = others.iter().map(|&k| bounds_of(k)).collect();
+                let parts: Vec<SceneryPart> = others
+                    .iter()
+                    .map(|&k| {
+                        let object = &agent.sim.world.objects[k];
+                        SceneryPart {
+                            name: object.name.clone(),
+                            pose: agent.sim.world.object_pose(k),
+                            shapes: object.shapes.clone(),
+                            friction: 0.0,
+                        }
+                    })
+                    .collect();
+                let hand = &agent.filter.hand;
+                let hits_others = |grasp: &Isometry3<f64>| -> Vec<usize> {
+                    (0..parts.len())
+                        .filter(|&p| hand_overlaps(hand, grasp, std::slice::from_ref(&parts[p])))
+                        .collect()
+                };
+                let target = group.iter().map(|&k| bounds_of(k)).fold(
+                    (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)),
+                    |(lo, hi), (l, h)| (lo.inf(&l), hi.sup(&h)),
+                );
+                match plan_push(&interior, &paddle, target, &bounds, &hits_others) {
+                    Err(NoRoom::AnotherBehind(behind)) => {
+                        group.extend(behind.iter().map(|&p| others[p]));
+                    }
+                    Err(NoRoom::BehindIt) if group.len() == 1 && drags[i] < MAX_DRAGS => {
+                        // Too near the back wall: drag it forward first, then push it.
+                        drags[i] += 1;
+                        let name = &scene.objects[i].model.name;
+                        let plan = plan_drag(&interior, &top_hands, target, &bounds, &|g| {
+                            !hits_others(g).is_empty()
+                        });
+                        break Some(match plan {
+                            Some(plan) => drag_forward(agent, i, name, &interior, &plan)?
+                                .is_some_and(|d| d > 0.01),
+                            None => {
+                                drags[i] = MAX_DRAGS;
+                                let place = "over it";
+                                agent.event(
+                                    "skip",
+                                    &format!("{name}: no room for the hand {place} to drag it"),
+                                )?;
+                                false
+                            }
+                        });
+                    }
+                    Err(reason) => {
+                        reasons[i] = Some(reason);
+                        break None;
+                    }
+                    Ok(plan) => {
+                        let names: Vec<&str> = (group.iter())
+                            .map(|&k| scene.objects[k].model.name.as_str())
+                            .collect();
+                        for &k in &group {
+                            tried[k] = true;
+                        }
+                        let pushed = push_off(agent, &names.join(" and "), &paddle, &plan)?;
+                        if pushed {
+                            for &k in &group {
+                                progress[k].handling = Handling::Pushed;
+                            }
+                        }
+                        break Some(pushed);
+                    }
+                }
+            };
+            progressed |= outcome == Some(true);
+        }
+        if !progressed {
+            break;
+        }
+    }
+    let left: Vec<usize> = (0..n)
+        .filter(|&i| !tried[i] && on_shelf(agent, i))
+        .collect();
+    for i in left {
+        let place = reasons[i].as_ref().map_or("behind it", NoRoom::place);
+        let name = &scene.objects[i].model.name;
+        agent.event(
+            "skip",
+            &format!("{name}: no room for the hand {place} to push it off"),
+        )?;
+    }
+    Ok(())
+}
+
+/// The free space inside a shelf, m: between its side walls, from its open front (−y) to its
+/// back wall, from its floor to its roof.
+#[derive(Clone, Copy, Debug)]
+struct ShelfInterior {
+    x_min: f64,
+    x_max: f64,
+    front: f64,
+    back: f64,
+    floor: f64,
+    roof: f64,
+}
+
+impl ShelfInterior {
+    fn of(shelf: &crate::scene::BoxSpec) -> Self {
+        let [x, y, z] = shelf.position;
+        let [width, depth, height] = shelf.size;
+        ShelfInterior {
+            x_min: x - 0.5 * width + shelf.wall,
+            x_max: x + 0.5 * width - shelf.wall,
+            front: y - 0.5 * depth,
+            back: y + 0.5 * depth - shelf.wall,
+            floor: z + shelf.wall,
+            roof: z + height - shelf.wall,
+        }
+    }
+}
+
+/// The open hand as a paddle: its palm facing the shelf's open side (−y), held across the
+/// shelf (its fingers along x), the way round that makes the lower paddle. `lo` and `hi` bound
+/// the open hand about its grasp frame at that orientation.
+#[derive(Clone, Debug, PartialEq)]
+struct Paddle {
+    rotation: UnitQuaternion<f64>,
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+}
+
+impl Paddle {
+    fn of(hand: &[(Isometry3<f64>, CollisionShape)]) -> Self {
+        use nalgebra::{Matrix3, Rotation3};
+        let z = -Vector3::y();
+        let [a, b] = [Vector3::z(), -Vector3::z()].map(|x| {
+            let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+                Matrix3::from_columns(&[x, z.cross(&x), z]),
+            ));
+            let at = Isometry3::from_parts(Translation3::identity(), rotation);
+            let (lo, hi) = shapes_bounds(hand, &at);
+            Paddle { rotation, lo, hi }
+        });
+        if a.hi.z - a.lo.z <= b.hi.z - b.lo.z {
+            a
+        } else {
+            b
+        }
+    }
+
+    /// The grasp-frame pose with its origin at `p`.
+    fn at(&self, p: Vector3<f64>) -> Isometry3<f64> {
+        Isometry3::from_parts(Translation3::from(p), self.rotation)
+    }
+}
+
+/// The world bounds of `shapes` (given in a frame) with the frame at `pose`.
+fn shapes_bounds(shapes: &[(Isometry3<f64>, CollisionShape)], pose: &Isometry3<f64>) -> Bounds {
+    use crate::colliders::shared_shape;
+    use crate::convert::to_pose;
+    let (mut lo, mut hi) = (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN));
+    for (local, shape) in shapes {
+        if let Ok((s, offset)) = shared_shape(shape) {
+            let b = s.compute_aabb(&to_pose(&(pose * local * offset)));
+            lo = lo.inf(&Vector3::new(b.mins.x, b.mins.y, b.mins.z).cast());
+            hi = hi.sup(&Vector3::new(b.maxs.x, b.maxs.y, b.maxs.z).cast());
+        }
+    }
+    (lo, hi)
+}
+
+/// Where the paddle's grasp frame goes to push an object off the shelf: centred on it across
+/// the shelf (`x`), in over the objects in the way (height `over`), down behind it (`behind`,
+/// `low`), then forward to `end`, with the palm 2 cm past the front edge.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PushPlan {
+    x: f64,
+    behind: f64,
+    over: f64,
+    low: f64,
+    end: f64,
+}
+
+/// Plans the push of the object bounded by `target` (world bounds) past the others still on
+/// the shelf (bounded by `others`; `hits_others`: whether the open hand's grasp frame at a
+/// pose puts the hand into one of them), or says where the hand finds no room: between the
+/// side walls, behind it (the back wall), over the objects in its way (the roof), or where
+/// another object lies behind it.
+fn plan_push(
+    shelf: &ShelfInterior,
+    paddle: &Paddle,
+    (target_lo, target_hi): Bounds,
+    others: &[Bounds],
+    hits_others: &dyn Fn(&Isometry3<f64>) -> Vec<usize>,
+) -> std::result::Result<PushPlan, NoRoom> {
+    let (lo, hi) = (paddle.lo, paddle.hi);
+    let centred = 0.5 * (target_lo.x + target_hi.x) - 0.5 * (lo.x + hi.x);
+    let x_range = (
+        shelf.x_min + PUSH_CLEARANCE - lo.x,
+        shelf.x_max - PUSH_CLEARANCE - hi.x,
+    );
+    if x_range.0 > x_range.1 {
+        return Err(NoRoom::BetweenWalls);
+    }
+    let x = centred.clamp(x_range.0, x_range.1);
+    let behind = target_hi.y + PUSH_CLEARANCE - lo.y;
+    if behind + hi.y > shelf.back {
+        return Err(NoRoom::BehindIt);
+    }
+    let low = shelf.floor + PUSH_FLOOR_GAP - lo.z;
+    let behind_it = hits_others(&paddle.at(Vector3::new(x, behind, low)));
+    if !behind_it.is_empty() {
+        return Err(NoRoom::AnotherBehind(behind_it));
+    }
+    let across = |(l, h): &&Bounds| h.x > x + lo.x && l.x < x + hi.x;
+    let top = others
+        .iter()
+        .filter(across)
+        .filter(|(l, _)| l.y < behind + hi.y)
+        .map(|(_, h)| h.z)
+        .fold(target_hi.z, f64::max);
+    let over = top + PUSH_CLEARANCE - lo.z;
+    if over + hi.z > shelf.roof {
+        return Err(NoRoom::OverObjects);
+    }
+    Ok(PushPlan {
+        x,
+        behind,
+        over,
+        low,
+        end: shelf.front - 0.02 - lo.y,
+    })
+}
+
+/// Where the hand finds no room to push an object off the shelf.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum NoRoom {
+    BetweenWalls,
+    /// Between the object and the back wall.
+    BehindIt,
+    /// Under the roof, over the objects in the way in.
+    OverObjects,
+    /// Where the hand would go behind it: the others it would hit there (indices into
+    /// `plan_push`'s caller's list).
+    AnotherBehind(Vec<usize>),
+}
+
+impl NoRoom {
+    fn place(&self) -> &'static str {
+        match self {
+            NoRoom::BetweenWalls => "between the side walls",
+            NoRoom::BehindIt => "behind it",
+            NoRoom::OverObjects => "over the objects",
+            NoRoom::AnotherBehind(_) => "where another object lies behind it",
+        }
+    }
+}
+
+/// How far [`drag_forward`] drags an object off the back wall, m: the paddle's thickness and
+/// more (it slips back some of the way under the hand).
+const DRAG_DISTANCE: f64 = 0.15;
+/// Drags tried per object, each once the last one moved it.
+const MAX_DRAGS: usize = 3;
+/// How far the hand goes on down once its palm presses on the object, to drag it, m.
+const DRAG_PRESS: f64 = 0.003;
+
+/// The open hand palm up (its grasp frame's z up), to press with the back of its palm: the
+/// fingers' backs give way toward their flexion where the palm's is rigid, and the SoftHand's
+/// thumb, which reaches below its palm on the palm side, is out of the way. At four headings,
+/// those that reach least far behind (+y) their grasp frame first, so that they get nearest
+/// the back wall; each with the bounds of the whole hand (as [`Paddle`]'s) and of its palm
+/// (the part that must be over the object).
+#[derive(Clone, Debug)]
+struct TopHands(Vec<(Paddle, Bounds)>);
+
+impl TopHands {
+    fn of(
+        hand: &[(Isometry3<f64>, CollisionShape)],
+        palm: &[(Isometry3<f64>, CollisionShape)],
+    ) -> Self {
+        let mut headings: Vec<_> = [0.0, FRAC_PI_2, PI, -FRAC_PI_2]
+            .iter()
+            .map(|&yaw| {
+                let rotation = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+                let at = Isometry3::from_parts(Translation3::identity(), rotation);
+                let (lo, hi) = shapes_bounds(hand, &at);
+                (Paddle { rotation, lo, hi }, shapes_bounds(palm, &at))
+            })
+            .collect();
+        headings.sort_by(|a, b| a.0.hi.y.total_cmp(&b.0.hi.y));
+        TopHands(headings)
+    }
+}
+
+/// Shifts across the shelf tried for the hand over an object to drag, m.
+const DRAG_SHIFTS: [f64; 5] = [0.0, -0.04, 0.04, -0.08, 0.08];
+
+/// Where the palm-down hand presses on an object to drag it off the back wall: `hand` is one
+/// of [`TopHands`], the grasp frame at `(x, y)`, in at height `over` (over the objects in the
+/// way), pressing from `press` (the hand's lowest point on the object's top).
+#[derive(Clone, Debug, PartialEq)]
+struct DragPlan {
+    hand: Paddle,
+    x: f64,
+    y: f64,
+    over: f64,
+    press: f64,
+}
+
+/// Plans the drag of the object bounded by `target`: the first heading and shift across that
+/// puts the hand over the object's footprint, as far back as the back wall allows, with room
+/// under the roof, and not into another object (`hits_others`) when it presses on the object's
+/// top. `None` if there is none.
+fn plan_drag(
+    shelf: &ShelfInterior,
+    hands: &TopHands,
+    (target_lo, target_hi): Bounds,
+    others: &[Bounds],
+    hits_others: &dyn Fn(&Isometry3<f64>) -> bool,
+) -> Option<DragPlan> {
+    let centre = 0.5 * (target_lo + target_hi);
+    hands.0.iter().find_map(|(hand, (palm_lo, palm_hi))| {
+        let (lo, hi) = (hand.lo, hand.hi);
+        let y = centre.y.min(shelf.back - PUSH_CLEARANCE - hi.y);
+        let x_range = (
+            shelf.x_min + PUSH_CLEARANCE - lo.x,
+            shelf.x_max - PUSH_CLEARANCE - hi.x,
+        );
+        DRAG_SHIFTS.iter().find_map(|shift| {
+            // Shifted, and kept inside the walls: an object in a corner has the hand against
+            // the side wall.
+            let x = (centre.x + shift).clamp(x_range.0, x_range.1.max(x_range.0));
+            let footprint_overlaps = x + palm_lo.x < target_hi.x - PUSH_CLEARANCE
+                && x + palm_hi.x > target_lo.x + PUSH_CLEARANCE
+                && y + palm_lo.y < target_hi.y - PUSH_CLEARANCE
+                && y + palm_hi.y > target_lo.y + PUSH_CLEARANCE;
+            if x_range.0 > x_range.1 || !footprint_overlaps {
+                return None;
+            }
+            let over = others
+                .iter()
+                .filter(|(l, h)| h.x > x + lo.x && l.x < x + hi.x && l.y < y + hi.y)
+                .map(|(_, h)| h.z)
+                .fold(target_hi.z, f64::max)
+                + PUSH_CLEARANCE
+                - lo.z;
+            let press = target_hi.z - lo.z;
+            let fits = over + hi.z <= shelf.roof;
+            (fits && !hits_others(&hand.at(Vector3::new(x, y, press)))).then(|| DragPlan {
+                hand: hand.clone(),
+                x,
+                y,
+                over,
+                press,
+            })
+        })
+    })
+}
+
+/// Carries out a [`DragPlan`] of object `i`: in over the objects, down onto it until the hand
+/// presses (guarded), [`DRAG_PRESS`] further if it presses with its palm, toward the open side by [`DRAG_DISTANCE`], then
+/// up and out. Returns how far the object moved (`None`: the hand found nothing to press on).
+fn drag_forward(
+    agent: &mut Agent<'_>,
+    i: usize,
+    name: &str,
+    shelf: &ShelfInterior,
+    plan: &DragPlan,
+) -> std::result::Result<Option<f64>, Stop> {
+    let start = agent.object_centre(i);
+    let at = |y: f64, z: f64| plan.hand.at(Vector3::new(plan.x, y, z));
+    let outside = agent.sim.world.wrist().translation.y.min(shelf.front - 0.3);
+    agent.set_closure(false);
+    agent.event("drag", &format!("{name}: off the back wall"))?;
+    let mut clear = *agent.sim.world.wrist();
+    clear.translation.vector.y = outside;
+    agent.move_wrist(clear)?;
+    agent.move_grasp_frame(at(outside, plan.over))?;
+    // Down to 2 cm below the top at most: the guard stops it on the object.
+    let pressed = !agent.approach_grasp_frame(at(plan.y, plan.over))?
+        && agent.approach_grasp_frame(at(plan.y, plan.press - 0.02))?;
+    let moved = if pressed {
+        // Press harder only with the palm: a finger link caught between the palm and the
+        // object would be crushed (the thumb of the open SoftHand reaches below its palm).
+        if agent.palm_touches() {
+            let press = Isometry3::translation(0.0, 0.0, -DRAG_PRESS) * *agent.sim.world.wrist();
+            agent.move_wrist(press)?;
+        }
+        let drag = Isometry3::translation(0.0, -DRAG_DISTANCE, 0.0) * *agent.sim.world.wrist();
+        agent.move_wrist(drag)?;
+        let moved = (agent.object_centre(i) - start).norm();
+        agent.event("dragged", &format!("{name} {moved:.3} m"))?;
+        Some(moved)
+    } else {
+        agent.event("blocked", &format!("{name}: found nothing to press on"))?;
+        None
+    };
+    let mut out = Isometry3::translation(0.0, 0.0, 0.03) * *agent.sim.world.wrist();
+    agent.move_wrist(out)?;
+    out.translation.vector.y = outside;
+    agent.move_wrist(out)?;
+    Ok(moved)
+}
+
+/// Carries out a [`PushPlan`]: turns the hand to the paddle in front of the shelf, goes in
+/// over the objects and down behind the object (both guarded), then pushes it off at
+/// [`PUSH_SPEED`] and backs out. Returns whether it pushed (`false`: the hand met something on
+/// the way behind the object).
+fn push_off(
+    agent: &mut Agent<'_>,
+    name: &str,
+    paddle: &Paddle,
+    plan: &PushPlan,
+) -> std::result::Result<bool, Stop> {
+    let outside = agent.sim.world.wrist().translation.y.min(plan.end - 0.3);
+    let at = |y: f64, z: f64| paddle.at(Vector3::new(plan.x, y, z));
+    agent.set_closure(false);
+    agent.event("push", &format!("{name}: in behind it"))?;
+    let mut clear = *agent.sim.world.wrist();
+    clear.translation.vector.y = outside;
+    agent.move_wrist(clear)?;
+    agent.move_grasp_frame(at(outside, plan.over))?;
+    let blocked = agent.approach_grasp_frame(at(plan.behind, plan.over))?
+        || agent.approach_grasp_frame(at(plan.behind, plan.low))?;
+    if blocked {
+        agent.event(
+            "blocked",
+            &format!("{name}: the way behind it; backing out"),
+        )?;
+    } else {
+        agent.event("push", &format!("{name}: off the shelf"))?;
+        let (duration, path) = push_path(
+            *agent.sim.world.wrist(),
+            plan.behind - plan.end,
+            agent.time(),
+        );
+        agent.run_for(duration, &path)?;
+    }
+    let mut out = Isometry3::translation(0.0, 0.0, 0.02) * *agent.sim.world.wrist();
+    agent.move_wrist(out)?;
+    out.translation.vector.y = outside;
+    agent.move_wrist(out)?;
+    Ok(!blocked)
+}
+
+/// The wrist's path for a push along −y: a smooth start that reaches [`PUSH_SPEED`] within
+/// `distance` (over 0.3 s at most), full speed to the end of `distance`, then a stop over
+/// 0.1 s beyond it. Returns the duration and the path from `start` at time `t0`.
+fn push_path(
+    start: Isometry3<f64>,
+    distance: f64,
+    t0: f64,
+) -> (f64, impl Fn(f64) -> Isometry3<f64> + use<>) {
+    let v = PUSH_SPEED;
+    // A smoothstep speed ramp covers half the distance it would at full speed.
+    let ramp = (2.0 * distance / v).min(0.3);
+    let cruise = (distance - 0.5 * v * ramp) / v;
+    let stop = 0.1;
+    // Distance covered by a smoothstep ramp up over `t` of a span `span`, at full speed `v`.
+    let ramp_up = move |t: f64, span: f64| {
+        let s = (t / span).clamp(0.0, 1.0);
+        v * span * (s * s * s - 0.5 * s * s * s * s)
+    };
+    let path = move |t: f64| {
+        let t = t - t0;
+        let d = if t < ramp {
+            ramp_up(t, ramp)
+        } else if t < ramp + cruise {
+            0.5 * v * ramp + v * (t - ramp)
+        } else {
+            let tau = (t - ramp - cruise).min(stop);
+            distance + v * tau - ramp_up(tau, stop)
+        };
+        Isometry3::translation(0.0, -d, 0.0) * start
+    };
+    (ramp + cruise + stop, path)
 }
 
 /// Whether `p` lies in the box (the shelf, the balls' box) rather than below or beside it.
@@ -1212,6 +1782,108 @@ pub fn open_db_for(path: &std::path::Path, hand: &str) -> Result<grasp_db::Store
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The competition's shelf interior, and a paddle 20 cm across, 4 cm thick and 10 cm tall
+    /// about its grasp frame (its palm face), facing -y.
+    fn shelf_and_paddle() -> (ShelfInterior, Paddle) {
+        let shelf = ShelfInterior::of(&crate::scene::BoxSpec {
+            name: "shelf".into(),
+            position: [0.0, 0.6, 0.7],
+            size: [0.4, 0.4, 0.3],
+            wall: 0.005,
+            friction: 0.5,
+        });
+        let hand = [(
+            Isometry3::translation(0.0, 0.0, -0.02),
+            CollisionShape::Cuboid {
+                half_extents: Vector3::new(0.05, 0.1, 0.02),
+            },
+        )];
+        (shelf, Paddle::of(&hand))
+    }
+
+    fn bounds(lo: [f64; 3], hi: [f64; 3]) -> (Vector3<f64>, Vector3<f64>) {
+        (Vector3::from(lo), Vector3::from(hi))
+    }
+
+    #[test]
+    fn the_paddle_faces_the_open_side_across_the_shelf() {
+        let (shelf, paddle) = shelf_and_paddle();
+        assert!((shelf.front - 0.4).abs() < 1e-12 && (shelf.back - 0.795).abs() < 1e-12);
+        assert!((shelf.floor - 0.705).abs() < 1e-12 && (shelf.roof - 0.995).abs() < 1e-12);
+        assert!((paddle.rotation * Vector3::z() + Vector3::y()).norm() < 1e-9);
+        let size = paddle.hi - paddle.lo;
+        assert!(
+            (size - Vector3::new(0.2, 0.04, 0.1)).norm() < 1e-6,
+            "{size}"
+        );
+        // The palm face is the front: nothing of the hand ahead of the grasp frame.
+        assert!(paddle.lo.y.abs() < 1e-6, "{}", paddle.lo.y);
+    }
+
+    #[test]
+    fn a_push_goes_in_over_the_objects_down_behind_the_object_and_out_past_the_edge() {
+        let (shelf, paddle) = shelf_and_paddle();
+        let ball = bounds([0.015, 0.55, 0.705], [0.085, 0.62, 0.775]);
+        let can_in_front = bounds([-0.1, 0.45, 0.705], [0.1, 0.5, 0.805]);
+        let plan = plan_push(&shelf, &paddle, ball, &[can_in_front], &|_| vec![]).unwrap();
+        // Centred on the ball across, the palm 1.5 cm behind it, 8 mm over the floor.
+        assert!((plan.x + 0.5 * (paddle.lo.x + paddle.hi.x) - 0.05).abs() < 1e-9);
+        assert!((plan.behind + paddle.lo.y - 0.635).abs() < 1e-9);
+        assert!((plan.low + paddle.lo.z - 0.713).abs() < 1e-9);
+        // In over the can, the taller of the two; out with the palm 2 cm past the edge.
+        assert!((plan.over + paddle.lo.z - 0.82).abs() < 1e-9);
+        assert!((plan.end + paddle.lo.y - 0.38).abs() < 1e-9);
+
+        // A can by a side wall: the paddle is kept inside the shelf.
+        let by_wall = bounds([0.16, 0.55, 0.705], [0.195, 0.6, 0.8]);
+        let plan = plan_push(&shelf, &paddle, by_wall, &[], &|_| vec![]).unwrap();
+        assert!((plan.x + paddle.hi.x - (shelf.x_max - PUSH_CLEARANCE)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_push_needs_room_behind_the_object_under_the_roof_and_no_object_behind_it() {
+        let (shelf, paddle) = shelf_and_paddle();
+        let ball = bounds([0.0, 0.55, 0.705], [0.07, 0.62, 0.775]);
+        let at_back_wall = bounds([0.0, 0.74, 0.705], [0.07, 0.79, 0.775]);
+        assert_eq!(
+            plan_push(&shelf, &paddle, at_back_wall, &[], &|_| vec![]),
+            Err(NoRoom::BehindIt)
+        );
+        let tall_in_front = bounds([0.0, 0.45, 0.705], [0.07, 0.5, 0.9]);
+        assert_eq!(
+            plan_push(&shelf, &paddle, ball, &[tall_in_front], &|_| vec![]),
+            Err(NoRoom::OverObjects)
+        );
+        // The same tall object beside the paddle's way in is not in the way.
+        let tall_beside = bounds([-0.19, 0.45, 0.705], [-0.1, 0.5, 0.9]);
+        assert!(plan_push(&shelf, &paddle, ball, &[tall_beside], &|_| vec![]).is_ok());
+        assert_eq!(
+            plan_push(&shelf, &paddle, ball, &[], &|_| vec![0]),
+            Err(NoRoom::AnotherBehind(vec![0]))
+        );
+    }
+
+    #[test]
+    fn the_push_path_leaves_the_edge_at_full_speed_and_stops_beyond_it() {
+        let start = Isometry3::translation(0.1, 0.7, 0.8);
+        for distance in [0.05, 0.3] {
+            let (duration, path) = push_path(start, distance, 2.0);
+            let y = |t: f64| path(2.0 + t).translation.y;
+            let stop_at = duration - 0.1;
+            // At the end of `distance`, at full speed.
+            assert!((0.7 - y(stop_at) - distance).abs() < 1e-9, "{distance}");
+            let h = 1e-6;
+            let speed = (y(stop_at - h) - y(stop_at)) / h;
+            assert!((speed - PUSH_SPEED).abs() < 1e-3, "{distance}: {speed} m/s");
+            // Smooth start, forward all the way, a stop half the full-speed distance on.
+            assert!(y(0.0) == 0.7 && y(0.001) > 0.7 - 1e-6);
+            let ys: Vec<f64> = (0..=100).map(|k| y(duration * k as f64 / 100.0)).collect();
+            assert!(ys.windows(2).all(|w| w[1] <= w[0]));
+            assert!((0.7 - y(duration) - distance - 0.05 * PUSH_SPEED).abs() < 1e-9);
+            assert_eq!(path(2.0 + duration).translation.x, 0.1);
+        }
+    }
 
     #[test]
     fn grasps_from_below_are_not_taken() {

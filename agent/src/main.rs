@@ -330,6 +330,10 @@ struct CompeteArgs {
     /// Replace the scene's object set (a dataset directory, or `builtin`).
     #[arg(long, value_name = "DIR")]
     objects: Option<String>,
+    /// Shelf: after the grasp attempts, push the objects left on the shelf off its open side
+    /// toward the box with the open hand.
+    #[arg(long = "push-leftovers")]
+    push_leftovers: bool,
     /// Number of runs; run k uses seed S + k.
     #[arg(long, default_value_t = 1)]
     runs: usize,
@@ -649,6 +653,7 @@ fn compete(args: &CompeteArgs) -> Result<ExitCode> {
             grasps: grasps.as_mut(),
             params: RunParams {
                 seed,
+                push_leftovers: args.push_leftovers,
                 ..RunParams::default()
             },
             sim: sim.clone(),
