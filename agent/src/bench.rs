@@ -119,10 +119,6 @@ pub fn measure(
     } else {
         format!("grasp and lift of the built-in {object}")
     };
-    let scenario = format!(
-        "{scenario} ({} rolling joints)",
-        format!("{rolling:?}").to_lowercase()
-    );
     Ok(BenchResult {
         hand: name,
         scenario,
@@ -299,13 +295,33 @@ pub fn run(args: &BenchArgs) -> Result<ExitCode> {
             plugin_dirs: args.hand_path.clone(),
             ..HandRequest::named(hand)
         };
-        for (object, rolling) in [
-            ("none", RollingJoints::Merged),
-            ("box", RollingJoints::Merged),
-            ("none", RollingJoints::Exact),
-            ("box", RollingJoints::Exact),
-        ] {
+        // The exact rolling joints only for a hand that has any: for the others both settings
+        // build the same model.
+        let emulator = request.create()?;
+        let model = crate::hand_model::HandModel::from_description_with(
+            hand_api::HandEmulator::description(emulator.as_ref()),
+            RollingJoints::Merged,
+        )?;
+        let has_rolling = model.joints.iter().any(|j| j.merged_into.is_some());
+        let settings = if has_rolling {
+            &[RollingJoints::Merged, RollingJoints::Exact][..]
+        } else {
+            &[RollingJoints::Merged][..]
+        };
+        for (&rolling, object) in settings.iter().flat_map(|r| [(r, "none"), (r, "box")]) {
             let r = measure(&request, object, args.substep, rolling, args.repeat)?;
+            let r = BenchResult {
+                scenario: if has_rolling {
+                    format!(
+                        "{} ({} rolling joints)",
+                        r.scenario,
+                        format!("{rolling:?}").to_lowercase()
+                    )
+                } else {
+                    r.scenario
+                },
+                ..r
+            };
             if !args.json {
                 println!(
                     "{:10} {:56} {:6.1}x real time  ({:.2} s simulated in {:.3} s, dt {} ms, median of {}){}",
