@@ -455,6 +455,28 @@ impl Agent<'_> {
         force > GUARD_FORCE || depth > GUARD_DEPTH
     }
 
+    /// Opens the hand, backs the wrist out to `outside` (a y in front of the shelf), then turns
+    /// the hand and brings its grasp frame to `grasp` there.
+    fn open_hand_in_front(
+        &mut self,
+        outside: f64,
+        grasp: Isometry3<f64>,
+    ) -> std::result::Result<(), Stop> {
+        self.set_closure(false);
+        let mut clear = *self.sim.world.wrist();
+        clear.translation.vector.y = outside;
+        self.move_wrist(clear)?;
+        self.move_grasp_frame(grasp)
+    }
+
+    /// Raises the wrist by `lift`, then backs it out to `outside` (a y in front of the shelf).
+    fn up_and_out(&mut self, lift: f64, outside: f64) -> std::result::Result<(), Stop> {
+        let mut out = Isometry3::translation(0.0, 0.0, lift) * *self.sim.world.wrist();
+        self.move_wrist(out)?;
+        out.translation.vector.y = outside;
+        self.move_wrist(out)
+    }
+
     /// Whether the hand's base (its palm and everything welded to it) touches anything.
     fn palm_touches(&self) -> bool {
         self.sim
@@ -1280,12 +1302,8 @@ fn drag_forward(
     let start = agent.object_centre(i);
     let at = |y: f64, z: f64| plan.hand.at(Vector3::new(plan.x, y, z));
     let outside = agent.sim.world.wrist().translation.y.min(shelf.front - 0.3);
-    agent.set_closure(false);
     agent.event("drag", &format!("{name}: off the back wall"))?;
-    let mut clear = *agent.sim.world.wrist();
-    clear.translation.vector.y = outside;
-    agent.move_wrist(clear)?;
-    agent.move_grasp_frame(at(outside, plan.over))?;
+    agent.open_hand_in_front(outside, at(outside, plan.over))?;
     // Down to 2 cm below the top at most: the guard stops it on the object.
     let pressed = !agent.approach_grasp_frame(at(plan.y, plan.over))?
         && agent.approach_grasp_frame(at(plan.y, plan.press - 0.02))?;
@@ -1305,10 +1323,7 @@ fn drag_forward(
         agent.event("blocked", &format!("{name}: found nothing to press on"))?;
         None
     };
-    let mut out = Isometry3::translation(0.0, 0.0, 0.03) * *agent.sim.world.wrist();
-    agent.move_wrist(out)?;
-    out.translation.vector.y = outside;
-    agent.move_wrist(out)?;
+    agent.up_and_out(0.03, outside)?;
     Ok(moved)
 }
 
@@ -1324,12 +1339,8 @@ fn push_off(
 ) -> std::result::Result<bool, Stop> {
     let outside = agent.sim.world.wrist().translation.y.min(plan.end - 0.3);
     let at = |y: f64, z: f64| paddle.at(Vector3::new(plan.x, y, z));
-    agent.set_closure(false);
     agent.event("push", &format!("{name}: in behind it"))?;
-    let mut clear = *agent.sim.world.wrist();
-    clear.translation.vector.y = outside;
-    agent.move_wrist(clear)?;
-    agent.move_grasp_frame(at(outside, plan.over))?;
+    agent.open_hand_in_front(outside, at(outside, plan.over))?;
     let blocked = agent.approach_grasp_frame(at(plan.behind, plan.over))?
         || agent.approach_grasp_frame(at(plan.behind, plan.low))?;
     if blocked {
@@ -1346,10 +1357,7 @@ fn push_off(
         );
         agent.run_for(duration, &path)?;
     }
-    let mut out = Isometry3::translation(0.0, 0.0, 0.02) * *agent.sim.world.wrist();
-    agent.move_wrist(out)?;
-    out.translation.vector.y = outside;
-    agent.move_wrist(out)?;
+    agent.up_and_out(0.02, outside)?;
     Ok(!blocked)
 }
 
