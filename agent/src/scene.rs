@@ -392,9 +392,11 @@ impl ObjectSource {
         let model = match self {
             ObjectSource::Builtin(n) => builtin_object(n).expect("listed built-in"),
             ObjectSource::Urdf { path, .. } => ObjectModel::from_urdf(path, &[])?,
-            ObjectSource::Mesh { path, .. } => {
-                ObjectModel::from_mesh(path, mass.unwrap_or(0.5), 0.5)?
-            }
+            ObjectSource::Mesh { name, path } => ObjectModel {
+                // The dataset's name, not the mesh file's (every APC 2015 mesh is `poisson`).
+                name: name.clone(),
+                ..ObjectModel::from_mesh(path, mass.unwrap_or(0.5), 0.5)?
+            },
         };
         Ok(crate::objects::with_mass(model, mass))
     }
@@ -790,6 +792,19 @@ pub fn yaw(angle: f64) -> UnitQuaternion<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Regression: every mesh of the APC 2015 layout is `<name>/meshes/poisson.stl`, and its
+    /// objects were named after the file: a shelf run reported `poisson`, `poisson_1`, ...
+    #[test]
+    fn objects_of_a_mesh_dataset_are_named_after_their_directory() {
+        let dir = test_support::shared_file("objects/apc2015-openrave");
+        let sources = object_set_in_dir(&dir).unwrap();
+        let crayons = sources
+            .iter()
+            .find(|s| s.name() == "crayola_64_ct")
+            .expect("the APC set has the crayons");
+        assert_eq!(crayons.load(Some(0.3)).unwrap().name, "crayola_64_ct");
+    }
 
     #[test]
     fn the_built_in_scenes_parse() {
