@@ -120,6 +120,40 @@ fn compare_writes_the_table_and_the_plot() {
     }
 }
 
+/// `--push-leftovers` reaches the shelf agent of every cell, and the pushed objects are
+/// counted: a lone orange, which no SoftHand grasp lifts, pushed off the shelf into the box.
+#[test]
+fn compare_pushes_the_leftovers_off_the_shelf_when_asked() {
+    let dir = test_support::scratch_dir("compare-push");
+    let edits = test_support::lone_object_edits("orange", ["-0.1, 0.5", "0.1, 0.7"]);
+    let edits: Vec<(&str, &str)> = edits.iter().map(|(f, t)| (*f, t.as_str())).collect();
+    let scene = test_support::ycb_shelf_scene(&dir, 120.0, &edits);
+    let out = dir.join("out");
+    let o = agent(&[
+        "compare",
+        "--hands",
+        "softhand",
+        "--planners",
+        "top",
+        "--scenes",
+        scene.to_str().unwrap(),
+        "--runs",
+        "1",
+        "--seed",
+        "1",
+        "--push-leftovers",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let column = |name: &str| row[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(column("pushed"), "1", "{csv}");
+    assert_eq!(column("successes"), "1", "{csv}");
+}
+
 #[test]
 fn compare_checks_everything_before_running() {
     let dir = test_support::scratch_dir("compare-bad");

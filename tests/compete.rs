@@ -193,24 +193,7 @@ fn softhand_ycb_shelf_run_with(
     extra: &[&str],
 ) -> (serde_json::Value, String) {
     let dir = test_support::scratch_dir(name);
-    let ycb = test_support::shared_file("objects/ycb-elpis");
-    let mut shelf =
-        std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml"))
-            .unwrap()
-            .replace(
-                "time_limit = 300.0",
-                &format!("time_limit = {time_limit:.1}"),
-            )
-            .replace(
-                "set = \"builtin\"",
-                &format!("set = {:?}", ycb.to_str().unwrap()),
-            );
-    for (from, to) in edits {
-        assert!(shelf.contains(from), "the shelf scene has no '{from}'");
-        shelf = shelf.replace(from, to);
-    }
-    let scene = dir.join("shelf-ycb.toml");
-    std::fs::write(&scene, shelf).unwrap();
+    let scene = test_support::ycb_shelf_scene(&dir, time_limit, edits);
     let seed = seed.to_string();
     let mut args = vec![
         "compete",
@@ -241,20 +224,9 @@ fn softhand_pushes_lone_object(
     object: &str,
     region: [&str; 2],
 ) -> (serde_json::Value, String) {
-    let names = format!("count = 1\nnames = [{object:?}]");
-    let region_min = format!("region_min = [{}]", region[0]);
-    let region_max = format!("region_max = [{}]", region[1]);
-    softhand_ycb_shelf_run_with(
-        name,
-        120.0,
-        1,
-        &[
-            ("count = 3", &names),
-            ("region_min = [-0.2, 0.4]", &region_min),
-            ("region_max = [0.2, 0.8]", &region_max),
-        ],
-        &["--push-leftovers"],
-    )
+    let edits = test_support::lone_object_edits(object, region);
+    let edits: Vec<(&str, &str)> = edits.iter().map(|(f, t)| (*f, t.as_str())).collect();
+    softhand_ycb_shelf_run_with(name, 120.0, 1, &edits, &["--push-leftovers"])
 }
 
 /// A ball no SoftHand grasp lifts is pushed off the shelf's open side by the open hand and

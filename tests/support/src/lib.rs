@@ -120,6 +120,46 @@ pub fn run_agent(bin: &str, args: &[&str]) -> std::process::Output {
         .expect("run agent")
 }
 
+/// The built-in shelf scene (`scenes/shelf.toml`) with its objects drawn from the shared YCB
+/// set, its time limit cut to `time_limit` s and `(from, to)` replacements made in its text,
+/// written into `dir`; the scene file's path. Panics if a replacement finds nothing to replace.
+pub fn ycb_shelf_scene(dir: &Path, time_limit: f64, edits: &[(&str, &str)]) -> PathBuf {
+    let ycb = shared_file("objects/ycb-elpis");
+    let mut shelf = std::fs::read_to_string(workspace_root().join("scenes/shelf.toml"))
+        .expect("the built-in shelf scene")
+        .replace(
+            "time_limit = 300.0",
+            &format!("time_limit = {time_limit:.1}"),
+        )
+        .replace(
+            "set = \"builtin\"",
+            &format!("set = {:?}", ycb.to_str().expect("a UTF-8 path")),
+        );
+    for (from, to) in edits {
+        assert!(shelf.contains(from), "the shelf scene has no '{from}'");
+        shelf = shelf.replace(from, to);
+    }
+    let scene = dir.join("shelf-ycb.toml");
+    std::fs::write(&scene, shelf).expect("write the scene");
+    scene
+}
+
+/// The edits to [`ycb_shelf_scene`] that put one named YCB object alone on the shelf, at random
+/// in `region` (the x and y ranges of the scene's `region_min` and `region_max`).
+pub fn lone_object_edits(object: &str, region: [&str; 2]) -> [(&'static str, String); 3] {
+    [
+        ("count = 3", format!("count = 1\nnames = [{object:?}]")),
+        (
+            "region_min = [-0.2, 0.4]",
+            format!("region_min = [{}]", region[0]),
+        ),
+        (
+            "region_max = [0.2, 0.8]",
+            format!("region_max = [{}]", region[1]),
+        ),
+    ]
+}
+
 /// Builds a SoftHand grasp database of one built-in `object` at `path` with `bin` (as in
 /// [`run_agent`]): MVBB candidates, `per_box` of them on each box, 2 jobs. Panics if the build
 /// fails.
