@@ -1873,6 +1873,32 @@ mod tests {
     }
 
     #[test]
+    fn a_drag_presses_on_the_object_from_above_as_near_the_back_wall_as_the_hand_goes() {
+        let (shelf, _) = shelf_and_paddle();
+        // A hand that is all palm: 10 cm square, 4 cm thick, its grasp frame on its face.
+        let palm = [(
+            Isometry3::translation(0.0, 0.0, -0.02),
+            CollisionShape::Cuboid {
+                half_extents: Vector3::new(0.05, 0.05, 0.02),
+            },
+        )];
+        let hands = TopHands::of(&palm, &palm);
+        let can = bounds([0.0, 0.73, 0.705], [0.066, 0.795, 0.805]);
+        let plan = plan_drag(&shelf, &hands, can, &[], &|_| false).expect("room over the can");
+        let (lo, hi) = (plan.hand.lo, plan.hand.hi);
+        // Palm up: the back of the palm is the hand's lowest point, on the can's top.
+        assert!((plan.hand.rotation * Vector3::z()).z > 0.999);
+        assert!((plan.press + lo.z - 0.805).abs() < 1e-9);
+        assert!((plan.y + hi.y - (shelf.back - PUSH_CLEARANCE)).abs() < 1e-9);
+        assert!((plan.x - 0.033).abs() < 1e-9);
+        assert!(plan.over > plan.press);
+        // Nowhere to press without hitting another object, or no room under the roof.
+        assert!(plan_drag(&shelf, &hands, can, &[], &|_| true).is_none());
+        let tall = bounds([0.0, 0.73, 0.705], [0.066, 0.795, 0.98]);
+        assert!(plan_drag(&shelf, &hands, tall, &[], &|_| false).is_none());
+    }
+
+    #[test]
     fn the_push_path_leaves_the_edge_at_full_speed_and_stops_beyond_it() {
         let start = Isometry3::translation(0.1, 0.7, 0.8);
         for distance in [0.05, 0.3] {
