@@ -565,9 +565,16 @@ pub fn hand_overlaps(
 
 /// The open hand's collision shapes in its grasp frame.
 pub fn open_hand_shapes(model: &HandModel) -> Vec<(Isometry3<f64>, CollisionShape)> {
+    shapes_in_grasp_frame(model, &model.bodies)
+}
+
+/// The collision shapes of `bodies` of the open hand `model`, in its grasp frame.
+fn shapes_in_grasp_frame(
+    model: &HandModel,
+    bodies: &[crate::hand_model::HandBody],
+) -> Vec<(Isometry3<f64>, CollisionShape)> {
     let to_grasp = model.grasp_frame.inverse();
-    model
-        .bodies
+    bodies
         .iter()
         .flat_map(|b| {
             b.collision
@@ -629,15 +636,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         params.approach_distance,
         scene.file.shelf.is_some(),
     );
-    let to_grasp = model.grasp_frame.inverse();
-    let palm = (model.bodies[0].collision.iter())
-        .map(|c| {
-            (
-                to_grasp * model.bodies[0].rest_pose * c.pose,
-                c.shape.clone(),
-            )
-        })
-        .collect();
+    let palm = shapes_in_grasp_frame(&model, &model.bodies[..1]);
     let open = model.description.open_command.clone();
     let closed = model.description.command_at(1.0);
     let grasp_frame = model.grasp_frame;
@@ -1084,6 +1083,29 @@ impl Paddle {
     fn at(&self, p: Vector3<f64>) -> Isometry3<f64> {
         Isometry3::from_parts(Translation3::from(p), self.rotation)
     }
+
+    /// The grasp frame's x range that keeps the hand a clearance inside the shelf's side walls
+    /// (empty, lower above upper, if the hand is too wide).
+    fn x_range(&self, shelf: &ShelfInterior) -> (f64, f64) {
+        (
+            shelf.x_min + PUSH_CLEARANCE - self.lo.x,
+            shelf.x_max - PUSH_CLEARANCE - self.hi.x,
+        )
+    }
+
+    /// The grasp frame's height at which the hand, on its way in from the open side to `(x,
+    /// y)`, clears by [`PUSH_CLEARANCE`] the objects it passes over (`others`, world bounds)
+    /// and a top at `top`.
+    fn over(&self, x: f64, y: f64, top: f64, others: &[Bounds]) -> f64 {
+        let (lo, hi) = (self.lo, self.hi);
+        others
+            .iter()
+            .filter(|(l, h)| h.x > x + lo.x && l.x < x + hi.x && l.y < y + hi.y)
+            .map(|(_, h)| h.z)
+            .fold(top, f64::max)
+            + PUSH_CLEARANCE
+            - lo.z
+    }
 }
 
 /// The world bounds of `shapes` (given in a frame) with the frame at `pose`.
@@ -1127,10 +1149,7 @@ fn plan_push(
 ) -> std::result::Result<PushPlan, NoRoom> {
     let (lo, hi) = (paddle.lo, paddle.hi);
     let centred = 0.5 * (target_lo.x + target_hi.x) - 0.5 * (lo.x + hi.x);
-    let x_range = (
-        shelf.x_min + PUSH_CLEARANCE - lo.x,
-        shelf.x_max - PUSH_CLEARANCE - hi.x,
-    );
+    let x_range = paddle.x_range(shelf);
     if x_range.0 > x_range.1 {
         return Err(NoRoom::BetweenWalls);
     }
@@ -1144,14 +1163,7 @@ fn plan_push(
     if !behind_it.is_empty() {
         return Err(NoRoom::AnotherBehind(behind_it));
     }
-    let across = |(l, h): &&Bounds| h.x > x + lo.x && l.x < x + hi.x;
-    let top = others
-        .iter()
-        .filter(across)
-        .filter(|(l, _)| l.y < behind + hi.y)
-        .map(|(_, h)| h.z)
-        .fold(target_hi.z, f64::max);
-    let over = top + PUSH_CLEARANCE - lo.z;
+    let over = paddle.over(x, behind, target_hi.z, others);
     if over + hi.z > shelf.roof {
         return Err(NoRoom::OverObjects);
     }
@@ -1254,10 +1266,7 @@ fn plan_drag(
     hands.0.iter().find_map(|(hand, (palm_lo, palm_hi))| {
         let (lo, hi) = (hand.lo, hand.hi);
         let y = centre.y.min(shelf.back - PUSH_CLEARANCE - hi.y);
-        let x_range = (
-            shelf.x_min + PUSH_CLEARANCE - lo.x,
-            shelf.x_max - PUSH_CLEARANCE - hi.x,
-        );
+        let x_range = hand.x_range(shelf);
         DRAG_SHIFTS.iter().find_map(|shift| {
             // Shifted, and kept inside the walls: an object in a corner has the hand against
             // the side wall.
@@ -1269,13 +1278,7 @@ fn plan_drag(
             if x_range.0 > x_range.1 || !footprint_overlaps {
                 return None;
             }
-            let over = others
-                .iter()
-                .filter(|(l, h)| h.x > x + lo.x && l.x < x + hi.x && l.y < y + hi.y)
-                .map(|(_, h)| h.z)
-                .fold(target_hi.z, f64::max)
-                + PUSH_CLEARANCE
-                - lo.z;
+            let over = hand.over(x, y, target_hi.z, others);
             let press = target_hi.z - lo.z;
             let fits = over + hi.z <= shelf.roof;
             (fits && !hits_others(&hand.at(Vector3::new(x, y, press)))).then(|| DragPlan {
