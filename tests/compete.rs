@@ -240,6 +240,24 @@ fn a_ball_the_hand_cannot_lift_is_pushed_off_the_shelf_into_the_box() {
     assert_eq!(run["score"].as_f64(), Some(5.0), "{run}");
 }
 
+/// The mini soccer ball (12.6 cm) is too tall for the open SoftHand to pass over under the
+/// shelf's roof (its thumb reaches 7 cm below its palm): the hand pushes it closed.
+#[test]
+fn a_ball_too_tall_for_the_open_hand_to_pass_over_is_pushed_off_with_the_hand_closed() {
+    let (run, events) = &softhand_pushes_lone_object(
+        "push-soccer-ball",
+        "mini_soccer_ball",
+        ["-0.1, 0.45", "0.1, 0.55"],
+    );
+    let ball = object_named(run, "mini_soccer_ball");
+    assert_eq!(ball["handling"], "pushed", "{ball}");
+    assert_eq!(ball["placement"], "scored", "{ball}");
+    assert!(
+        events.contains("push mini_soccer_ball: in behind it, the hand closed"),
+        "{events}"
+    );
+}
+
 /// A flat object against the back wall leaves the hand no room behind it: it is dragged
 /// forward under the palm first, then pushed off into the box.
 #[test]

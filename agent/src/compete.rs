@@ -183,7 +183,7 @@ pub struct RunParams {
     /// Distance the hand approaches from, along its approach axis, for the scenery filter, m.
     pub approach_distance: f64,
     /// Shelf task: once every object has had its grasp attempts, push each one still on the
-    /// shelf off its open side toward the box with the open hand ([`push_off`]).
+    /// shelf off its open side toward the box with the hand, open or closed ([`push_off`]).
     pub push_leftovers: bool,
 }
 
@@ -455,18 +455,39 @@ impl Agent<'_> {
         force > GUARD_FORCE || depth > GUARD_DEPTH
     }
 
-    /// Opens the hand, backs the wrist out to `outside` (a y in front of the shelf), then turns
-    /// the hand and brings its grasp frame to `grasp` there.
-    fn open_hand_in_front(
+    /// Opens the hand (or closes it, if `closed`), backs the wrist out to `outside` (a y in
+    /// front of the shelf), then turns the hand and brings its grasp frame to `grasp` there; a
+    /// closed hand then waits there until it is at rest, its fingers where they were when its
+    /// shape was taken ([`Agent::hand_shapes_now`]).
+    fn hand_in_front(
         &mut self,
         outside: f64,
         grasp: Isometry3<f64>,
+        closed: bool,
     ) -> std::result::Result<(), Stop> {
-        self.set_closure(false);
+        self.set_closure(closed);
         let mut clear = *self.sim.world.wrist();
         clear.translation.vector.y = outside;
         self.move_wrist(clear)?;
-        self.move_grasp_frame(grasp)
+        self.move_grasp_frame(grasp)?;
+        if closed {
+            self.close_hand()?;
+        }
+        Ok(())
+    }
+
+    /// The hand's collision shapes in its grasp frame as the hand is now (those of
+    /// [`open_hand_shapes`] are of the open hand at rest).
+    fn hand_shapes_now(&self) -> Vec<(Isometry3<f64>, CollisionShape)> {
+        let world = &self.sim.world;
+        let hand = self.sim.hand.as_ref().expect("hand");
+        let to_grasp = world.to_world(&hand.model.grasp_frame).inverse();
+        (hand.model.bodies.iter().enumerate())
+            .flat_map(|(b, body)| {
+                let pose = to_grasp * world.to_world(&hand.physics.body_pose(world, b));
+                (body.collision.iter()).map(move |c| (pose * c.pose, c.shape.clone()))
+            })
+            .collect()
     }
 
     /// Raises the wrist by `lift`, then backs it out to `outside` (a y in front of the shelf).
@@ -893,7 +914,8 @@ const PUSH_FLOOR_GAP: f64 = 0.008;
 /// objects that no grasp lifted: round ones roll out of a weak hand's grasp, but roll off an
 /// edge as well as anything. An object with another one lying where the hand would go behind
 /// it is pushed together with that one; one too near the back wall for the hand to get behind
-/// it is dragged forward first ([`drag_forward`]). The shelf task has no penalty for what falls
+/// it is dragged forward first ([`drag_forward`]). The open hand pushes where it has room, the
+/// closed one ([`PushHand`]) where only it has. The shelf task has no penalty for what falls
 /// beside the box.
 fn push_leftovers(
     agent: &mut Agent<'_>,
@@ -902,13 +924,15 @@ fn push_leftovers(
     progress: &mut [ObjectProgress],
 ) -> std::result::Result<(), Stop> {
     let interior = ShelfInterior::of(shelf);
-    let paddle = Paddle::of(&agent.filter.hand);
     let top_hands = TopHands::of(&agent.filter.hand, &agent.palm);
     let on_shelf = |agent: &Agent<'_>, i: usize| on_or_in(shelf, &agent.object_centre(i));
     let n = scene.objects.len();
     let mut tried: Vec<bool> = (0..n)
         .map(|i| progress[i].handling == Handling::Lifted)
         .collect();
+    // The open hand; the closed one once the open one finds no room where the closed one may
+    // (its shape taken as it closes in front of the shelf, clear of everything).
+    let mut hands = vec![PushHand::new(agent.filter.hand.clone(), false)];
     let mut drags = vec![0usize; n];
     let mut reasons: Vec<Option<NoRoom>> = vec![None; n];
     loop {
@@ -947,8 +971,9 @@ fn push_leftovers(
                         }
                     })
                     .collect();
-                let hand = &agent.filter.hand;
-                let hits_others = |grasp: &Isometry3<f64>| -> Vec<usize> {
+                let hits_others = |hand: &[(Isometry3<f64>, CollisionShape)],
+                                   grasp: &Isometry3<f64>|
+                 -> Vec<usize> {
                     (0..parts.len())
                         .filter(|&p| hand_overlaps(hand, grasp, std::slice::from_ref(&parts[p])))
                         .collect()
@@ -957,7 +982,22 @@ fn push_leftovers(
                     (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)),
                     |(lo, hi), (l, h)| (lo.inf(&l), hi.sup(&h)),
                 );
-                match plan_push(&interior, &paddle, target, &bounds, &hits_others) {
+                let planned = first_plan(hands.iter().map(|hand| {
+                    let hits = |g: &Isometry3<f64>| hits_others(&hand.shapes, g);
+                    plan_push(&interior, &hand.paddle, target, &bounds, &hits)
+                }));
+                // The closed hand is lower and narrower, not thinner: it finds no more room
+                // behind an object.
+                let closed_may_fit = matches!(
+                    planned,
+                    Err(NoRoom::OverObjects | NoRoom::AnotherBehind(_) | NoRoom::BetweenWalls)
+                );
+                if closed_may_fit && hands.len() == 1 {
+                    agent.close_hand()?;
+                    hands.push(PushHand::new(agent.hand_shapes_now(), true));
+                    continue;
+                }
+                match planned {
                     Err(NoRoom::AnotherBehind(behind)) => {
                         group.extend(behind.iter().map(|&p| others[p]));
                     }
@@ -966,7 +1006,7 @@ fn push_leftovers(
                         drags[i] += 1;
                         let name = &scene.objects[i].model.name;
                         let plan = plan_drag(&interior, &top_hands, target, &bounds, &|g| {
-                            !hits_others(g).is_empty()
+                            !hits_others(&agent.filter.hand, g).is_empty()
                         });
                         break Some(match plan {
                             Some(plan) => drag_forward(agent, i, name, &interior, &plan)?
@@ -986,14 +1026,14 @@ fn push_leftovers(
                         reasons[i] = Some(reason);
                         break None;
                     }
-                    Ok(plan) => {
+                    Ok((hand, plan)) => {
                         let names: Vec<&str> = (group.iter())
                             .map(|&k| scene.objects[k].model.name.as_str())
                             .collect();
                         for &k in &group {
                             tried[k] = true;
                         }
-                        let pushed = push_off(agent, &names.join(" and "), &paddle, &plan)?;
+                        let pushed = push_off(agent, &names.join(" and "), &hands[hand], &plan)?;
                         if pushed {
                             for &k in &group {
                                 progress[k].handling = Handling::Pushed;
@@ -1023,6 +1063,51 @@ fn push_leftovers(
     Ok(())
 }
 
+/// A hand to push with: the open hand, or the closed one, which is lower and narrower (the
+/// open SoftHand's thumb reaches 7 cm below its palm; closed, the hand passes over objects up
+/// to 17 cm tall rather than 11 cm) but thicker: its paddle and its collision shapes in its
+/// grasp frame.
+struct PushHand {
+    paddle: Paddle,
+    shapes: Vec<(Isometry3<f64>, CollisionShape)>,
+    closed: bool,
+}
+
+impl PushHand {
+    fn new(shapes: Vec<(Isometry3<f64>, CollisionShape)>, closed: bool) -> Self {
+        PushHand {
+            paddle: Paddle::of(&shapes),
+            shapes,
+            closed,
+        }
+    }
+}
+
+/// The first of the hands' push plans (in the order of the hands) and which hand it is, or,
+/// if none has room, the reason that leaves most to do: another object behind (push them
+/// together), then no room behind (drag it forward), then the first hand's.
+fn first_plan(
+    planned: impl IntoIterator<Item = std::result::Result<PushPlan, NoRoom>>,
+) -> std::result::Result<(usize, PushPlan), NoRoom> {
+    let mut reasons = Vec::new();
+    for (k, planned) in planned.into_iter().enumerate() {
+        match planned {
+            Ok(plan) => return Ok((k, plan)),
+            Err(reason) => reasons.push(reason),
+        }
+    }
+    let rank = |r: &NoRoom| match r {
+        NoRoom::AnotherBehind(_) => 0,
+        NoRoom::BehindIt => 1,
+        _ => 2,
+    };
+    let best = reasons.iter().map(rank).min().unwrap_or(2);
+    Err(reasons
+        .into_iter()
+        .find(|r| rank(r) == best)
+        .unwrap_or(NoRoom::BetweenWalls))
+}
+
 /// The free space inside a shelf, m: between its side walls, from its open front (−y) to its
 /// back wall, from its floor to its roof.
 #[derive(Clone, Copy, Debug)]
@@ -1050,9 +1135,9 @@ impl ShelfInterior {
     }
 }
 
-/// The open hand as a paddle: its palm facing the shelf's open side (−y), held across the
-/// shelf (its fingers along x), the way round that makes the lower paddle. `lo` and `hi` bound
-/// the open hand about its grasp frame at that orientation.
+/// The hand as a paddle: its palm facing the shelf's open side (−y), held across the shelf
+/// (its fingers along x), the way round that makes the lower paddle. `lo` and `hi` bound the
+/// hand about its grasp frame at that orientation.
 #[derive(Clone, Debug, PartialEq)]
 struct Paddle {
     rotation: UnitQuaternion<f64>,
@@ -1136,8 +1221,8 @@ struct PushPlan {
 }
 
 /// Plans the push of the object bounded by `target` (world bounds) past the others still on
-/// the shelf (bounded by `others`; `hits_others`: whether the open hand's grasp frame at a
-/// pose puts the hand into one of them), or says where the hand finds no room: between the
+/// the shelf (bounded by `others`; `hits_others`: whether the paddle's grasp frame at a pose
+/// puts the hand into one of them), or says where the hand finds no room: between the
 /// side walls, behind it (the back wall), over the objects in its way (the roof), or where
 /// another object lies behind it.
 fn plan_push(
@@ -1306,7 +1391,7 @@ fn drag_forward(
     let at = |y: f64, z: f64| plan.hand.at(Vector3::new(plan.x, y, z));
     let outside = agent.sim.world.wrist().translation.y.min(shelf.front - 0.3);
     agent.event("drag", &format!("{name}: off the back wall"))?;
-    agent.open_hand_in_front(outside, at(outside, plan.over))?;
+    agent.hand_in_front(outside, at(outside, plan.over), false)?;
     // Down to 2 cm below the top at most: the guard stops it on the object.
     let pressed = !agent.approach_grasp_frame(at(plan.y, plan.over))?
         && agent.approach_grasp_frame(at(plan.y, plan.press - 0.02))?;
@@ -1337,13 +1422,14 @@ fn drag_forward(
 fn push_off(
     agent: &mut Agent<'_>,
     name: &str,
-    paddle: &Paddle,
+    hand: &PushHand,
     plan: &PushPlan,
 ) -> std::result::Result<bool, Stop> {
     let outside = agent.sim.world.wrist().translation.y.min(plan.end - 0.3);
-    let at = |y: f64, z: f64| paddle.at(Vector3::new(plan.x, y, z));
-    agent.event("push", &format!("{name}: in behind it"))?;
-    agent.open_hand_in_front(outside, at(outside, plan.over))?;
+    let at = |y: f64, z: f64| hand.paddle.at(Vector3::new(plan.x, y, z));
+    let how = if hand.closed { "closed" } else { "open" };
+    agent.event("push", &format!("{name}: in behind it, the hand {how}"))?;
+    agent.hand_in_front(outside, at(outside, plan.over), hand.closed)?;
     let blocked = agent.approach_grasp_frame(at(plan.behind, plan.over))?
         || agent.approach_grasp_frame(at(plan.behind, plan.low))?;
     if blocked {
@@ -1850,6 +1936,37 @@ mod tests {
         let by_wall = bounds([0.16, 0.55, 0.705], [0.195, 0.6, 0.8]);
         let plan = plan_push(&shelf, &paddle, by_wall, &[], &|_| vec![]).unwrap();
         assert!((plan.x + paddle.hi.x - (shelf.x_max - PUSH_CLEARANCE)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_first_hand_with_room_pushes_else_the_reason_that_leaves_most_to_do() {
+        let plan = PushPlan {
+            x: 0.0,
+            behind: 0.7,
+            over: 0.9,
+            low: 0.75,
+            end: 0.35,
+        };
+        // The open hand finds no room over a tall object: the closed one pushes.
+        assert_eq!(
+            first_plan([Err(NoRoom::OverObjects), Ok(plan)]),
+            Ok((1, plan))
+        );
+        assert_eq!(first_plan([Ok(plan), Ok(plan)]), Ok((0, plan)));
+        // Neither has room: another object behind lets the group be pushed together, no room
+        // behind lets the object be dragged forward first.
+        assert_eq!(
+            first_plan([Err(NoRoom::BehindIt), Err(NoRoom::AnotherBehind(vec![2]))]),
+            Err(NoRoom::AnotherBehind(vec![2]))
+        );
+        assert_eq!(
+            first_plan([Err(NoRoom::OverObjects), Err(NoRoom::BehindIt)]),
+            Err(NoRoom::BehindIt)
+        );
+        assert_eq!(
+            first_plan([Err(NoRoom::OverObjects), Err(NoRoom::BetweenWalls)]),
+            Err(NoRoom::OverObjects)
+        );
     }
 
     #[test]
