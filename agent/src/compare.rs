@@ -972,6 +972,12 @@ fn play_one(
         params.seed,
         databases,
     )?;
+    let closed_hand = if params.push_leftovers && in_shelf {
+        let hand = hand.request.create()?;
+        Some(crate::compete::closed_hand_shapes(hand, rolling, sim)?)
+    } else {
+        None
+    };
     run_competition(RunSetup {
         scene: instance,
         hand: emulator,
@@ -980,6 +986,7 @@ fn play_one(
         sim: sim.clone(),
         rolling,
         log,
+        closed_hand,
     })
 }
 

@@ -353,6 +353,65 @@ struct Agent<'a> {
     filter: GraspFilter,
     /// The collision shapes of the hand's base (its palm) in the grasp frame.
     palm: Vec<(Isometry3<f64>, CollisionShape)>,
+    /// Those of the whole hand closed, if it may push closed ([`closed_hand_shapes`]).
+    closed_hand: Option<Vec<(Isometry3<f64>, CollisionShape)>>,
+}
+
+/// Whether a closing hand is done, `elapsed` after the command and at rest for `at_rest`
+/// ([`Settling`]): at rest for 0.1 s after 0.5 s at least, or after 3 s, as in the lift trial.
+fn done_closing(elapsed: f64, at_rest: Option<f64>) -> bool {
+    elapsed >= 3.0 - 1e-9 || (at_rest.is_some_and(|d| d >= 0.1) && elapsed >= 0.5)
+}
+
+/// The collision shapes of the hand of `sim`, in its grasp frame, as the hand is now.
+fn hand_shapes_now(sim: &Simulation) -> Vec<(Isometry3<f64>, CollisionShape)> {
+    let world = &sim.world;
+    let hand = sim.hand.as_ref().expect("hand");
+    let to_grasp = world.to_world(&hand.model.grasp_frame).inverse();
+    (hand.model.bodies.iter().enumerate())
+        .flat_map(|(b, body)| {
+            let pose = to_grasp * world.to_world(&hand.physics.body_pose(world, b));
+            (body.collision.iter()).map(move |c| (pose * c.pose, c.shape.clone()))
+        })
+        .collect()
+}
+
+/// The collision shapes, in its grasp frame, of the hand of `emulator` closed in free air, in
+/// a simulation of its own: the shape of the fist it pushes with ([`PushHand`]), known before
+/// a run so that the runs that do not push closed play as they would without it.
+pub fn closed_hand_shapes(
+    emulator: Box<dyn HandEmulator>,
+    rolling: RollingJoints,
+    sim_config: &SimConfig,
+) -> Result<Vec<(Isometry3<f64>, CollisionShape)>> {
+    let model = HandModel::from_description_with(emulator.description(), rolling)?;
+    let closed = model.description.command_at(1.0);
+    // Grasp frame pointing down, as the hand's home pose.
+    let wrist = Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, 1.0),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI),
+    ) * model.grasp_frame.inverse();
+    let mut world = SimWorld::new(sim_config.clone(), wrist)
+        .map_err(|e| AgentError::invalid("simulation settings", e))?;
+    let mut hand = HandRuntime::new(model, emulator, &mut world)?;
+    hand.set_command(&closed);
+    let mut settling = Settling::new(&hand);
+    let mut sim = Simulation::new(world);
+    sim.hand = Some(hand);
+    let step = sim.world.config.control_step;
+    let fault = |e: SimFault| match e {
+        SimFault::Hand(fault) => AgentError::HandFault(fault),
+        unstable => AgentError::invalid("the hand closing in free air", unstable.to_string()),
+    };
+    loop {
+        let until = sim.world.time() + step;
+        sim.run_until(until, &move |_| wrist, &mut |_| Ok(()))
+            .map_err(fault)?;
+        let at_rest = settling.update(sim.hand.as_ref().expect("hand"), sim.world.time());
+        if done_closing(sim.world.time(), at_rest) {
+            return Ok(hand_shapes_now(&sim));
+        }
+    }
 }
 
 fn min_jerk(s: f64) -> f64 {
@@ -458,7 +517,7 @@ impl Agent<'_> {
     /// Opens the hand (or closes it, if `closed`), backs the wrist out to `outside` (a y in
     /// front of the shelf), then turns the hand and brings its grasp frame to `grasp` there; a
     /// closed hand then waits there until it is at rest, its fingers where they were when its
-    /// shape was taken ([`Agent::hand_shapes_now`]).
+    /// shape was taken ([`closed_hand_shapes`]).
     fn hand_in_front(
         &mut self,
         outside: f64,
@@ -474,20 +533,6 @@ impl Agent<'_> {
             self.close_hand()?;
         }
         Ok(())
-    }
-
-    /// The hand's collision shapes in its grasp frame as the hand is now (those of
-    /// [`open_hand_shapes`] are of the open hand at rest).
-    fn hand_shapes_now(&self) -> Vec<(Isometry3<f64>, CollisionShape)> {
-        let world = &self.sim.world;
-        let hand = self.sim.hand.as_ref().expect("hand");
-        let to_grasp = world.to_world(&hand.model.grasp_frame).inverse();
-        (hand.model.bodies.iter().enumerate())
-            .flat_map(|(b, body)| {
-                let pose = to_grasp * world.to_world(&hand.physics.body_pose(world, b));
-                (body.collision.iter()).map(move |c| (pose * c.pose, c.shape.clone()))
-            })
-            .collect()
     }
 
     /// Raises the wrist by `lift`, then backs it out to `outside` (a y in front of the shelf).
@@ -531,8 +576,7 @@ impl Agent<'_> {
         loop {
             self.run_for(step, &move |_| wrist)?;
             let at_rest = settling.update(self.sim.hand.as_ref().expect("hand"), self.time());
-            let elapsed = self.time() - start;
-            if elapsed >= 3.0 - 1e-9 || (at_rest.is_some_and(|d| d >= 0.1) && elapsed >= 0.5) {
+            if done_closing(self.time() - start, at_rest) {
                 return Ok(());
             }
         }
@@ -614,6 +658,9 @@ pub struct RunSetup<'a> {
     pub sim: SimConfig,
     pub rolling: RollingJoints,
     pub log: Option<PathBuf>,
+    /// The hand closed ([`closed_hand_shapes`]), for pushing the shelf's leftovers with a fist
+    /// where the open hand finds no room; `None`: open only.
+    pub closed_hand: Option<Vec<(Isometry3<f64>, CollisionShape)>>,
 }
 
 /// Plays one run of a scene.
@@ -626,6 +673,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         sim: sim_config,
         rolling,
         log,
+        closed_hand,
     } = setup;
     let started = Instant::now();
     let model = HandModel::from_description_with(emulator.description(), rolling)?;
@@ -698,6 +746,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         closed,
         filter,
         palm,
+        closed_hand,
     };
     let n = scene.objects.len();
     let mut progress = vec![ObjectProgress::default(); n];
@@ -930,9 +979,16 @@ fn push_leftovers(
     let mut tried: Vec<bool> = (0..n)
         .map(|i| progress[i].handling == Handling::Lifted)
         .collect();
-    // The open hand; the closed one once the open one finds no room where the closed one may
-    // (its shape taken as it closes in front of the shelf, clear of everything).
+    // The open hand and the closed one, the thinner first: the thickness limits the room it
+    // finds behind an object most often.
     let mut hands = vec![PushHand::new(agent.filter.hand.clone(), false)];
+    hands.extend(
+        agent
+            .closed_hand
+            .clone()
+            .map(|shapes| PushHand::new(shapes, true)),
+    );
+    hands.sort_by(|a, b| a.paddle.thickness().total_cmp(&b.paddle.thickness()));
     let mut drags = vec![0usize; n];
     let mut reasons: Vec<Option<NoRoom>> = vec![None; n];
     loop {
@@ -986,17 +1042,6 @@ fn push_leftovers(
                     let hits = |g: &Isometry3<f64>| hits_others(&hand.shapes, g);
                     plan_push(&interior, &hand.paddle, target, &bounds, &hits)
                 }));
-                // The closed hand is lower and narrower, not thinner: it finds no more room
-                // behind an object.
-                let closed_may_fit = matches!(
-                    planned,
-                    Err(NoRoom::OverObjects | NoRoom::AnotherBehind(_) | NoRoom::BetweenWalls)
-                );
-                if closed_may_fit && hands.len() == 1 {
-                    agent.close_hand()?;
-                    hands.push(PushHand::new(agent.hand_shapes_now(), true));
-                    continue;
-                }
                 match planned {
                     Err(NoRoom::AnotherBehind(behind)) => {
                         group.extend(behind.iter().map(|&p| others[p]));
@@ -1162,6 +1207,11 @@ impl Paddle {
         } else {
             b
         }
+    }
+
+    /// Its extent along y, the way it pushes.
+    fn thickness(&self) -> f64 {
+        self.hi.y - self.lo.y
     }
 
     /// The grasp-frame pose with its origin at `p`.

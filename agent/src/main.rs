@@ -624,6 +624,14 @@ fn compete(args: &CompeteArgs) -> Result<ExitCode> {
     sim.validate()
         .map_err(|e| AgentError::invalid("simulation settings", e))?;
     let request = args.hand.request()?;
+    // The fist the shelf agent may push with, the same in every run.
+    let closed_hand = if args.push_leftovers && scene.shelf.is_some() {
+        let hand = request.create()?;
+        let rolling = args.sim.rolling_joints;
+        Some(agent::compete::closed_hand_shapes(hand, rolling, &sim)?)
+    } else {
+        None
+    };
     let mut reports = Vec::new();
     for run in 0..args.runs {
         let seed = args.seed + run as u64;
@@ -659,6 +667,7 @@ fn compete(args: &CompeteArgs) -> Result<ExitCode> {
             sim: sim.clone(),
             rolling: args.sim.rolling_joints,
             log,
+            closed_hand: closed_hand.clone(),
         })?;
         if !args.json {
             let placed = report.objects.iter().filter(|o| o.scored()).count();
