@@ -963,9 +963,9 @@ const PUSH_FLOOR_GAP: f64 = 0.008;
 /// objects that no grasp lifted: round ones roll out of a weak hand's grasp, but roll off an
 /// edge as well as anything. An object with another one lying where the hand would go behind
 /// it is pushed together with that one; one too near the back wall for the hand to get behind
-/// it is dragged forward first ([`drag_forward`]). The open hand pushes where it has room, the
-/// closed one ([`PushHand`]) where only it has. The shelf task has no penalty for what falls
-/// beside the box.
+/// it is dragged forward first ([`drag_forward`]). Of the open and the closed hand
+/// ([`PushHand`]) the thinner pushes where it has room, the other where only it has. The shelf
+/// task has no penalty for what falls beside the box.
 fn push_leftovers(
     agent: &mut Agent<'_>,
     scene: &SceneInstance,
@@ -1108,10 +1108,10 @@ fn push_leftovers(
     Ok(())
 }
 
-/// A hand to push with: the open hand, or the closed one, which is lower and narrower (the
-/// open SoftHand's thumb reaches 7 cm below its palm; closed, the hand passes over objects up
-/// to 17 cm tall rather than 11 cm) but thicker: its paddle and its collision shapes in its
-/// grasp frame.
+/// A hand to push with, open or closed: its paddle and its collision shapes in its grasp
+/// frame. Closed, the SoftHand is lower and narrower (open, its thumb reaches 7 cm below its
+/// palm; closed, it passes over objects up to 17 cm tall rather than 11 cm) but thicker; the
+/// Robotiq-like gripper is thinner as well.
 struct PushHand {
     paddle: Paddle,
     shapes: Vec<(Isometry3<f64>, CollisionShape)>,
