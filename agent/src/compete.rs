@@ -1274,7 +1274,7 @@ struct PushPlan {
 /// the shelf (bounded by `others`; `hits_others`: whether the paddle's grasp frame at a pose
 /// puts the hand into one of them), or says where the hand finds no room: between the
 /// side walls, behind it (the back wall), over the objects in its way (the roof), or where
-/// another object lies behind it.
+/// another object lies behind it (centred and shifted by each of [`PUSH_SHIFTS`]).
 fn plan_push(
     shelf: &ShelfInterior,
     paddle: &Paddle,
@@ -1294,10 +1294,19 @@ fn plan_push(
         return Err(NoRoom::BehindIt);
     }
     let low = shelf.floor + PUSH_FLOOR_GAP - lo.z;
-    let behind_it = hits_others(&paddle.at(Vector3::new(x, behind, low)));
-    if !behind_it.is_empty() {
-        return Err(NoRoom::AnotherBehind(behind_it));
-    }
+    let hits_at = |x: f64| hits_others(&paddle.at(Vector3::new(x, behind, low)));
+    let behind_it = hits_at(x);
+    let x = if behind_it.is_empty() {
+        x
+    } else {
+        // Off-centre, still across the object's middle, past the other object.
+        let middle = 0.5 * (target_lo.x + target_hi.x);
+        let covers = |x: f64| x + lo.x <= middle - PUSH_COVER && x + hi.x >= middle + PUSH_COVER;
+        (PUSH_SHIFTS.iter())
+            .map(|shift| (centred + shift).clamp(x_range.0, x_range.1))
+            .find(|&x| covers(x) && hits_at(x).is_empty())
+            .ok_or(NoRoom::AnotherBehind(behind_it))?
+    };
     let over = paddle.over(x, behind, target_hi.z, others);
     if over + hi.z > shelf.roof {
         return Err(NoRoom::OverObjects);
@@ -1310,6 +1319,12 @@ fn plan_push(
         end: shelf.front - 0.02 - lo.y,
     })
 }
+
+/// Shifts across the shelf tried for the paddle when another object lies behind the object
+/// where the centred paddle would go, m; the paddle still spans the object's middle by
+/// [`PUSH_COVER`] either side, so that the push does not just turn it.
+const PUSH_SHIFTS: [f64; 6] = [0.03, -0.03, 0.06, -0.06, 0.09, -0.09];
+const PUSH_COVER: f64 = 0.02;
 
 /// Where the hand finds no room to push an object off the shelf.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -2016,6 +2031,32 @@ mod tests {
         assert_eq!(
             first_plan([Err(NoRoom::OverObjects), Err(NoRoom::BetweenWalls)]),
             Err(NoRoom::OverObjects)
+        );
+    }
+
+    #[test]
+    fn a_push_goes_off_centre_past_an_object_behind_but_still_across_the_middle() {
+        let (shelf, paddle) = shelf_and_paddle();
+        let ball = bounds([0.0, 0.55, 0.705], [0.07, 0.62, 0.775]);
+        let middle = 0.035;
+        let centred = middle - 0.5 * (paddle.lo.x + paddle.hi.x);
+        // Another object behind the ball's left half: the paddle shifts right.
+        let left_behind = |g: &Isometry3<f64>| {
+            if g.translation.x + paddle.lo.x < middle - 0.08 {
+                vec![0]
+            } else {
+                vec![]
+            }
+        };
+        let plan = plan_push(&shelf, &paddle, ball, &[], &left_behind).unwrap();
+        assert!(plan.x > centred, "{} <= {centred}", plan.x);
+        assert!(plan.x + paddle.lo.x <= middle - PUSH_COVER);
+        assert!(plan.x + paddle.hi.x >= middle + PUSH_COVER);
+        // One behind the whole ball leaves no way past it.
+        let everywhere = |_: &Isometry3<f64>| vec![0];
+        assert_eq!(
+            plan_push(&shelf, &paddle, ball, &[], &everywhere),
+            Err(NoRoom::AnotherBehind(vec![0]))
         );
     }
 
