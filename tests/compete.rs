@@ -274,6 +274,28 @@ fn an_object_against_the_back_wall_is_dragged_forward_then_pushed_off() {
     assert!(drag < push, "{events}");
 }
 
+/// `--push-leftovers` in a scene without a shelf is said to do nothing there, and the run goes
+/// on as without it.
+#[test]
+fn pushing_the_leftovers_without_a_shelf_is_warned_about() {
+    let out = agent(&[
+        "compete",
+        "--scene",
+        "single",
+        "--hand",
+        "reflex",
+        "--push-leftovers",
+        "--json",
+    ]);
+    let report = json(&out);
+    assert_eq!(report["runs"].as_array().map(Vec::len), Some(1), "{report}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("warning: --push-leftovers is only used in scenes with a shelf"),
+        "{stderr}"
+    );
+}
+
 /// The outcome of the object called `name` in a run's report.
 fn object_named<'a>(run: &'a serde_json::Value, name: &str) -> &'a serde_json::Value {
     run["objects"]

@@ -624,6 +624,9 @@ fn compete(args: &CompeteArgs) -> Result<ExitCode> {
     sim.validate()
         .map_err(|e| AgentError::invalid("simulation settings", e))?;
     let request = args.hand.request()?;
+    if args.push_leftovers && scene.shelf.is_none() {
+        eprintln!("warning: --push-leftovers is only used in scenes with a shelf");
+    }
     // The fist the shelf agent may push with, the same in every run.
     let closed_hand = if args.push_leftovers && scene.shelf.is_some() {
         let hand = request.create()?;
