@@ -367,13 +367,9 @@ fn done_closing(elapsed: f64, at_rest: Option<f64>) -> bool {
 fn hand_shapes_now(sim: &Simulation) -> Vec<(Isometry3<f64>, CollisionShape)> {
     let world = &sim.world;
     let hand = sim.hand.as_ref().expect("hand");
-    let to_grasp = world.to_world(&hand.model.grasp_frame).inverse();
-    (hand.model.bodies.iter().enumerate())
-        .flat_map(|(b, body)| {
-            let pose = to_grasp * world.to_world(&hand.physics.body_pose(world, b));
-            (body.collision.iter()).map(move |c| (pose * c.pose, c.shape.clone()))
-        })
-        .collect()
+    let bodies = (hand.model.bodies.iter().enumerate())
+        .map(|(b, body)| (body, world.to_world(&hand.physics.body_pose(world, b))));
+    shapes_in_grasp_frame(&world.to_world(&hand.model.grasp_frame), bodies)
 }
 
 /// The collision shapes, in its grasp frame, of the hand of `emulator` closed in free air, in
@@ -630,21 +626,27 @@ pub fn hand_overlaps(
 
 /// The open hand's collision shapes in its grasp frame.
 pub fn open_hand_shapes(model: &HandModel) -> Vec<(Isometry3<f64>, CollisionShape)> {
-    shapes_in_grasp_frame(model, &model.bodies)
+    shapes_in_grasp_frame(&model.grasp_frame, at_rest(&model.bodies))
 }
 
-/// The collision shapes of `bodies` of the open hand `model`, in its grasp frame.
-fn shapes_in_grasp_frame(
-    model: &HandModel,
+/// `bodies` at their rest poses (the open hand's).
+fn at_rest(
     bodies: &[crate::hand_model::HandBody],
+) -> impl Iterator<Item = (&crate::hand_model::HandBody, Isometry3<f64>)> {
+    bodies.iter().map(|b| (b, b.rest_pose))
+}
+
+/// The collision shapes of hand bodies, each at its pose, in the grasp frame at `grasp_frame`
+/// (all in one frame).
+fn shapes_in_grasp_frame<'a>(
+    grasp_frame: &Isometry3<f64>,
+    bodies: impl IntoIterator<Item = (&'a crate::hand_model::HandBody, Isometry3<f64>)>,
 ) -> Vec<(Isometry3<f64>, CollisionShape)> {
-    let to_grasp = model.grasp_frame.inverse();
-    bodies
-        .iter()
-        .flat_map(|b| {
-            b.collision
-                .iter()
-                .map(move |c| (to_grasp * b.rest_pose * c.pose, c.shape.clone()))
+    let to_grasp = grasp_frame.inverse();
+    (bodies.into_iter())
+        .flat_map(|(body, pose)| {
+            let pose = to_grasp * pose;
+            (body.collision.iter()).map(move |c| (pose * c.pose, c.shape.clone()))
         })
         .collect()
 }
@@ -705,7 +707,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         params.approach_distance,
         scene.file.shelf.is_some(),
     );
-    let palm = shapes_in_grasp_frame(&model, &model.bodies[..1]);
+    let palm = shapes_in_grasp_frame(&model.grasp_frame, at_rest(&model.bodies[..1]));
     let open = model.description.open_command.clone();
     let closed = model.description.command_at(1.0);
     let grasp_frame = model.grasp_frame;
@@ -954,7 +956,7 @@ fn play(
 /// competition's shelf floor (0.705 m) an object leaving at 1 m/s falls about 0.38 m forward,
 /// into the middle of the box in front of it, which starts 0.15 m from the edge.
 const PUSH_SPEED: f64 = 1.0;
-/// Gaps the open hand keeps while it gets behind an object: above the objects it passes over,
+/// Gaps the hand keeps while it gets behind an object: above the objects it passes over,
 /// behind the object, and above the shelf floor while pushing, m.
 const PUSH_CLEARANCE: f64 = 0.015;
 const PUSH_FLOOR_GAP: f64 = 0.008;
@@ -1058,10 +1060,9 @@ fn push_leftovers(
                                 .is_some_and(|d| d > 0.01),
                             None => {
                                 drags[i] = MAX_DRAGS;
-                                let place = "over it";
                                 agent.event(
                                     "skip",
-                                    &format!("{name}: no room for the hand {place} to drag it"),
+                                    &format!("{name}: no room for the hand over it to drag it"),
                                 )?;
                                 false
                             }
@@ -1389,7 +1390,7 @@ impl TopHands {
 /// Shifts across the shelf tried for the hand over an object to drag, m.
 const DRAG_SHIFTS: [f64; 5] = [0.0, -0.04, 0.04, -0.08, 0.08];
 
-/// Where the palm-down hand presses on an object to drag it off the back wall: `hand` is one
+/// Where the palm-up hand presses on an object to drag it off the back wall: `hand` is one
 /// of [`TopHands`], the grasp frame at `(x, y)`, in at height `over` (over the objects in the
 /// way), pressing from `press` (the hand's lowest point on the object's top).
 #[derive(Clone, Debug, PartialEq)]
@@ -1443,8 +1444,8 @@ fn plan_drag(
 }
 
 /// Carries out a [`DragPlan`] of object `i`: in over the objects, down onto it until the hand
-/// presses (guarded), [`DRAG_PRESS`] further if it presses with its palm, toward the open side by [`DRAG_DISTANCE`], then
-/// up and out. Returns how far the object moved (`None`: the hand found nothing to press on).
+/// presses (guarded), [`DRAG_PRESS`] further if it presses with its palm, toward the open side
+/// by [`DRAG_DISTANCE`], then up and out. Returns how far the object moved (`None`: the hand found nothing to press on).
 fn drag_forward(
     agent: &mut Agent<'_>,
     i: usize,
