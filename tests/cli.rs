@@ -94,6 +94,36 @@ fn free_closing_in_the_air_reaches_the_closed_form_posture() {
     assert!((mimic - q).abs() < 1e-9);
 }
 
+/// The Robotiq-like fingers sweep below their open reach as they close: from the default pose
+/// for `--object none` their tips used to close on the ground (contacts through 3 of the
+/// 4.8 s), in the scenario `agent bench` calls free closing in the air. With no object there is
+/// no ground, so the hand closes exactly as it does 2 m up.
+#[test]
+fn free_closing_in_the_air_has_no_ground_for_sweeping_fingertips_to_close_on() {
+    let close = |pose: Option<&str>| {
+        let mut args = vec!["trial", "--hand", "robotiq", "--object", "none", "--json"];
+        if let Some(p) = pose {
+            args.extend(["--pose", p]);
+        }
+        json(&agent(&args))["joint_positions"].clone()
+    };
+    let from_default = close(None);
+    assert_eq!(from_default, close(Some("0,0,2,3.141592653589793,0,0")));
+    // Nothing stops one finger more than another.
+    for joint in ["joint_1", "joint_2", "joint_3"] {
+        let a = from_default[format!("finger_a_{joint}")].as_f64().unwrap();
+        for finger in ["b", "c"] {
+            let other = from_default[format!("finger_{finger}_{joint}")]
+                .as_f64()
+                .unwrap();
+            assert!(
+                (a - other).abs() < 1e-5,
+                "{joint}: finger a {a}, {finger} {other}"
+            );
+        }
+    }
+}
+
 #[test]
 fn the_public_competition_softhand_model_loads_closes_and_lifts_the_box() {
     let urdf = test_support::public_softhand_urdf();

@@ -410,7 +410,7 @@ struct TrialArgs {
     #[command(flatten)]
     hand: HandArgs,
     /// Object: a built-in name (box, cylinder, sphere, mug, bottle, ball), a URDF or mesh path,
-    /// or `none` for free closing in the air.
+    /// or `none` for free closing in the air (no object and no ground).
     #[arg(long)]
     object: String,
     /// Mass of the object, kg (required for a bare mesh; replaces a URDF or built-in object's

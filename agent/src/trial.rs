@@ -2,7 +2,8 @@
 //! close, lift 0.2 m over 1 s, hold, and score by how far the object's centre of mass rose.
 //!
 //! Phases (simulated time):
-//! 1. **settle** (0.3 s): the hand open and still, the object comes to rest on the ground;
+//! 1. **settle** (0.3 s): the hand open and still, the object comes to rest on the ground
+//!    (with no object there is no ground either: the hand closes in the air);
 //! 2. **close**: the closing command; the phase ends when the hand has settled (every joint
 //!    slower than 0.05 rad/s and the actuators at their reference for 0.1 s), after at least
 //!    0.5 s and at most 3 s;
@@ -215,10 +216,12 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
     let start_wrist = grasp * model.grasp_frame.inverse();
     let mut world = SimWorld::new(sim_config.clone(), start_wrist)
         .map_err(|e| AgentError::invalid("simulation settings", e))?;
-    world
-        .add_ground(params.ground_friction)
-        .map_err(|e| AgentError::invalid("scene", e))?;
+    // With no object the hand closes in the air: no ground either, or fingers that sweep below
+    // their open reach (the Robotiq-like ones) would close on it.
     if let Some(o) = &object {
+        world
+            .add_ground(params.ground_friction)
+            .map_err(|e| AgentError::invalid("scene", e))?;
         world
             .add_object(o, object_rest_pose(o))
             .map_err(|e| AgentError::invalid("object", e))?;
