@@ -21,6 +21,7 @@ import json
 import os
 import re
 import subprocess
+import tempfile
 import time
 
 import mujoco
@@ -45,7 +46,7 @@ def mjcf(package, height):
         urdf,
         count=1,
     )
-    converted = os.path.join("/tmp", f"robotiq_3f_mujoco_{os.getpid()}.xml")
+    converted = os.path.join(tempfile.gettempdir(), f"robotiq_3f_mujoco_{os.getpid()}.xml")
     mujoco.mj_saveLastXML(converted, mujoco.MjModel.from_xml_string(urdf))
     xml = open(converted).read()
     os.remove(converted)
