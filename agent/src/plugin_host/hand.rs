@@ -1,7 +1,6 @@
 //! Hand plugins: a `cdylib` built with `hand_api::export_hand!`.
 
 use std::ffi::c_void;
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use hand_api::abi::{
@@ -9,43 +8,13 @@ use hand_api::abi::{
 };
 use hand_api::{HandConfig, HandDescription, HandEmulator, HandError, SubstepIn, SubstepOut};
 
-use super::{ErrorStorage, PluginKind, checked_table};
+use super::{ErrorStorage, PluginLibrary};
 use crate::error::{AgentError, Result};
 
 /// An opened hand plugin library.
-pub struct HandLibrary {
-    pub path: PathBuf,
-    pub name: String,
-    library: Arc<libloading::Library>,
-    vtable: *const HandVTable,
-}
-
-// The vtable points at static data inside the library, which `library` keeps loaded.
-unsafe impl Send for HandLibrary {}
-unsafe impl Sync for HandLibrary {}
+pub type HandLibrary = PluginLibrary<HandVTable>;
 
 impl HandLibrary {
-    /// A hand plugin in an opened library, if the library is one (checked by [`super::open_library`]).
-    pub(super) fn from_entry(
-        path: &Path,
-        library: &Arc<libloading::Library>,
-        entry: *const c_void,
-        kind: &PluginKind,
-    ) -> Result<HandLibrary> {
-        let (vtable, name) = checked_table::<HandVTable>(path, entry, kind)?;
-        Ok(HandLibrary {
-            path: path.to_path_buf(),
-            name,
-            library: Arc::clone(library),
-            vtable,
-        })
-    }
-
-    fn table(&self) -> &HandVTable {
-        // SAFETY: checked in `from_entry`; the library stays loaded while `self` lives.
-        unsafe { &*self.vtable }
-    }
-
     /// Creates a hand instance.
     pub fn create(&self, config: &HandConfig) -> Result<PluginHand> {
         let json = serde_json::to_vec(config).expect("a config always serialises");
@@ -91,9 +60,10 @@ impl HandLibrary {
                 return Err(hand_error(reason));
             }
         };
+        let (library, vtable) = self.instance_parts();
         Ok(PluginHand {
-            library: Arc::clone(&self.library),
-            vtable: self.vtable,
+            library,
+            vtable,
             instance,
             description,
             error,

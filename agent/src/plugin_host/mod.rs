@@ -57,6 +57,48 @@ struct TableHead {
     name: RawBytes,
 }
 
+/// An opened plugin library and its checked function table `V` ([`HandLibrary`],
+/// [`PlannerLibrary`]).
+pub struct PluginLibrary<V> {
+    pub path: PathBuf,
+    pub name: String,
+    library: Arc<libloading::Library>,
+    vtable: *const V,
+}
+
+// The vtable points at static data inside the library, which `library` keeps loaded.
+unsafe impl<V> Send for PluginLibrary<V> {}
+unsafe impl<V> Sync for PluginLibrary<V> {}
+
+impl<V> PluginLibrary<V> {
+    /// The plugin of `kind` in an opened library (its entry found by [`open_library`]).
+    fn from_entry(
+        path: &Path,
+        library: &Arc<libloading::Library>,
+        entry: *const c_void,
+        kind: &PluginKind,
+    ) -> Result<Self> {
+        let (vtable, name) = checked_table::<V>(path, entry, kind)?;
+        Ok(PluginLibrary {
+            path: path.to_path_buf(),
+            name,
+            library: Arc::clone(library),
+            vtable,
+        })
+    }
+
+    fn table(&self) -> &V {
+        // SAFETY: checked in `from_entry`; the library stays loaded while `self` lives.
+        unsafe { &*self.vtable }
+    }
+
+    /// What an instance created from this library holds: the library, kept loaded while the
+    /// instance lives, and the table.
+    fn instance_parts(&self) -> (Arc<libloading::Library>, *const V) {
+        (Arc::clone(&self.library), self.vtable)
+    }
+}
+
 /// The function table `entry` returned, checked to be a `T` (the table of `kind` this agent
 /// speaks): its ABI version and size. Returns it with the plugin's name.
 fn checked_table<T>(

@@ -1,50 +1,19 @@
 //! Grasp planner plugins: a `cdylib` built with `planner_api::export_planner!`.
 
 use std::ffi::c_void;
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use hand_api::ffi::{RawBytes, STATUS_OK};
 use planner_api::abi::PlannerVTable;
 use planner_api::{PlanRequest, PlanResponse, Planner, PlannerError};
 
-use super::{ErrorStorage, PluginKind, checked_table};
+use super::{ErrorStorage, PluginLibrary};
 use crate::error::{AgentError, Result};
 
 /// An opened planner plugin library.
-pub struct PlannerLibrary {
-    pub path: PathBuf,
-    pub name: String,
-    library: Arc<libloading::Library>,
-    vtable: *const PlannerVTable,
-}
-
-// The vtable points at static data inside the library, which `library` keeps loaded.
-unsafe impl Send for PlannerLibrary {}
-unsafe impl Sync for PlannerLibrary {}
+pub type PlannerLibrary = PluginLibrary<PlannerVTable>;
 
 impl PlannerLibrary {
-    /// A planner plugin in an opened library (its entry found by [`super::open_library`]).
-    pub(super) fn from_entry(
-        path: &Path,
-        library: &Arc<libloading::Library>,
-        entry: *const c_void,
-        kind: &PluginKind,
-    ) -> Result<PlannerLibrary> {
-        let (vtable, name) = checked_table::<PlannerVTable>(path, entry, kind)?;
-        Ok(PlannerLibrary {
-            path: path.to_path_buf(),
-            name,
-            library: Arc::clone(library),
-            vtable,
-        })
-    }
-
-    fn table(&self) -> &PlannerVTable {
-        // SAFETY: checked in `from_entry`; the library stays loaded while `self` lives.
-        unsafe { &*self.vtable }
-    }
-
     /// Creates a planner instance with a JSON configuration object.
     pub fn create(
         &self,
@@ -70,10 +39,11 @@ impl PlannerLibrary {
                 reason: error.message(status),
             });
         }
+        let (library, vtable) = self.instance_parts();
         Ok(PluginPlanner {
             name: self.name.clone(),
-            library: Arc::clone(&self.library),
-            vtable: self.vtable,
+            library,
+            vtable,
             instance,
             error,
         })
