@@ -379,9 +379,9 @@ impl HandModel {
         let mut reach = 0.0_f64;
         for body in &self.bodies {
             for c in &body.collision {
-                if let Ok(mesh) = c.shape.to_trimesh(8) {
+                if let Ok(points) = c.shape.hull_points(8) {
                     let pose = to_grasp * body.rest_pose * c.pose;
-                    for v in &mesh.vertices {
+                    for v in &points {
                         reach = reach.max((pose * v).z);
                     }
                 }

@@ -29,8 +29,8 @@ impl Sketch {
 
     /// A shape placed at `pose`, filled with `fill` (an SVG colour).
     pub fn shape(&mut self, pose: &Isometry3<f64>, shape: &CollisionShape, fill: &str) {
-        if let Ok(mesh) = shape.to_trimesh(16) {
-            self.points(mesh.vertices.iter().map(|v| pose * v).collect(), fill);
+        if let Ok(points) = shape.hull_points(16) {
+            self.points(points.iter().map(|v| pose * v).collect(), fill);
         }
     }
 

@@ -284,8 +284,8 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
         &params,
         &open,
         &close,
-        start_wrist,
         &mut recorder,
+        sketch.is_some(),
         &mut outcome,
     );
     if let (Some(path), Some(svg)) = (&sketch, &outcome.sketch) {
@@ -372,7 +372,7 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
 struct Outcome {
     rest_com: Option<f64>,
     close_time: f64,
-    /// The drawing of the grasp at the end of closing.
+    /// The drawing of the grasp at the end of closing, when one was asked for.
     sketch: Option<String>,
 }
 
@@ -413,10 +413,12 @@ fn run_phases(
     params: &TrialParams,
     open: &[f64],
     close: &[f64],
-    start_wrist: Isometry3<f64>,
     recorder: &mut Option<Recorder>,
+    draw_sketch: bool,
     outcome: &mut Outcome,
 ) -> std::result::Result<(), PhaseError> {
+    // The hand starts at the grasp pose and stays there until the lift.
+    let start_wrist = *sim.world.wrist();
     let hold_still = move |_t: f64| start_wrist;
     let event =
         |recorder: &mut Option<Recorder>, t: f64, name: &str, message: &str| -> Result<()> {
@@ -458,14 +460,16 @@ fn run_phases(
         at_rest_for = settling.update(sim.hand.as_ref().expect("hand"), sim.world.time());
     }
     outcome.close_time = sim.world.time() - close_start;
-    outcome.sketch = Some(
-        sim.sketch(&format!(
-            "{} at the end of closing, t = {:.2} s",
-            sim.hand.as_ref().expect("hand").name(),
-            sim.world.time()
-        ))
-        .render(),
-    );
+    if draw_sketch {
+        outcome.sketch = Some(
+            sim.sketch(&format!(
+                "{} at the end of closing, t = {:.2} s",
+                sim.hand.as_ref().expect("hand").name(),
+                sim.world.time()
+            ))
+            .render(),
+        );
+    }
 
     // 3. Lift.
     let lift_start = sim.world.time();

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::builtin::{mesh_capsule, mesh_cuboid, mesh_cylinder, mesh_sphere};
@@ -118,6 +118,15 @@ impl CollisionShape {
             } => mesh_capsule(*radius, *half_height, segments),
             CollisionShape::Convex(part) => part.hull_mesh()?,
         })
+    }
+
+    /// Points whose convex hull is the shape: a convex part's vertices, a primitive's
+    /// tessellation with `segments` around (for extents and outlines, without building a hull).
+    pub fn hull_points(&self, segments: usize) -> Result<Vec<Point3<f64>>, MeshError> {
+        match self {
+            CollisionShape::Convex(part) => Ok(part.vertices.clone()),
+            _ => Ok(self.to_trimesh(segments)?.vertices),
+        }
     }
 
     fn validate(&self) -> Result<(), MeshError> {
