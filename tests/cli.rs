@@ -68,6 +68,33 @@ fn a_pose_far_from_the_object_fails() {
     assert!(r["failure"].as_str().unwrap().contains("threshold"));
 }
 
+/// The sketch is drawn only when asked for; asked for, it shows the grasp at the end of closing.
+#[test]
+fn svg_draws_the_grasp_at_the_end_of_closing() {
+    let dir = test_support::scratch_dir("trial_svg");
+    let path = dir.join("grasp.svg");
+    let o = agent(&[
+        "trial",
+        "--hand",
+        "reflex",
+        "--object",
+        "box",
+        "--svg",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..svg.len().min(200)]);
+    assert!(svg.contains("at the end of closing"));
+    // The hand's bodies and the box, as outlines in two views.
+    assert!(svg.matches("<polygon").count() > 10, "{svg}");
+}
+
 #[test]
 fn free_closing_in_the_air_reaches_the_closed_form_posture() {
     let o = agent(&[

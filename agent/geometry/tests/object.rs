@@ -8,7 +8,8 @@ use std::sync::Arc;
 use common::{TempDir, binary_stl, box_triangles};
 use grasp_geometry::builtin::mesh_lathe;
 use grasp_geometry::{
-    CollisionShape, DecompositionCache, GeometryError, LoadOptions, ObjectModel, save_stl,
+    CollisionShape, ConvexPart, DecompositionCache, GeometryError, LoadOptions, ObjectModel,
+    save_stl,
 };
 use nalgebra::{Point3, Vector3};
 
@@ -324,5 +325,28 @@ fn urdf_collision_mesh_of_a_nearly_convex_decomposition_is_one_hull() {
     assert_eq!(
         object_of_hull_boxes(&bar, [0.2, 0.1, 0.1]).collision.len(),
         1
+    );
+}
+
+#[test]
+fn hull_points_are_a_convex_parts_vertices_and_a_primitives_tessellation() {
+    let corners: Vec<Point3<f64>> = [0.0, 1.0]
+        .iter()
+        .flat_map(|&x| [0.0, 2.0].map(move |y| (x, y)))
+        .flat_map(|(x, y)| [0.0, 3.0].map(move |z| Point3::new(x, y, z)))
+        .collect();
+    let mut with_inner = corners.clone();
+    with_inner.push(Point3::new(0.5, 1.0, 1.5));
+    let part = ConvexPart::from_points(&with_inner).unwrap();
+    let shape = CollisionShape::Convex(part.clone());
+    assert_eq!(shape.hull_points(8).unwrap(), part.vertices);
+    assert_eq!(part.vertices.len(), 8, "the inner point is no vertex");
+
+    let cuboid = CollisionShape::Cuboid {
+        half_extents: Vector3::new(0.5, 1.0, 1.5),
+    };
+    assert_eq!(
+        cuboid.hull_points(8).unwrap(),
+        cuboid.to_trimesh(8).unwrap().vertices
     );
 }
