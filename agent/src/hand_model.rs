@@ -6,6 +6,7 @@
 //! wrist frame (see `world`). Virtual synergy joints and their geometry-less links are dropped:
 //! the emulator simulates the actuator.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -146,37 +147,53 @@ impl HandModel {
     }
 
     /// The model of `description` with rolling-contact joints simulated as `rolling`. Every
-    /// trial builds its hand's model; one whose URDF loads no mesh files (so that the model
-    /// depends on the description alone) is built once per process and cloned after that:
-    /// reading the URDF's XML costs as much as a hundred physics substeps.
+    /// trial builds its hand's model, so the last few models are kept and cloned: building one
+    /// costs as much as a hundred physics substeps for a mesh-free URDF (reading its XML) and
+    /// about a sixth of a trial for the public URDFs (meshes to convex hulls). A kept model is
+    /// reused only while every mesh file it loaded has the size and modification time it had.
     pub fn from_description_with(
         description: &HandDescription,
         rolling: RollingJoints,
     ) -> Result<HandModel> {
-        static BUILT: Mutex<Vec<(RollingJoints, HandModel)>> = Mutex::new(Vec::new());
-        const KEPT: usize = 4;
-        let cacheable = !description.urdf.contains("<mesh");
-        if cacheable {
-            let built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
-            if let Some((_, model)) = built
-                .iter()
-                .find(|(r, m)| *r == rolling && m.description == *description)
-            {
-                return Ok(model.clone());
+        struct Kept {
+            rolling: RollingJoints,
+            model: HandModel,
+            files: Vec<FileStamp>,
+        }
+        static KEPT: Mutex<Vec<Kept>> = Mutex::new(Vec::new());
+        const HOW_MANY: usize = 4;
+        {
+            let kept = KEPT.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(k) = kept.iter().find(|k| {
+                k.rolling == rolling
+                    && k.model.description == *description
+                    && k.files.iter().all(FileStamp::unchanged)
+            }) {
+                return Ok(k.model.clone());
             }
         }
-        let model = Self::build(description, rolling)?;
-        if cacheable {
-            let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
-            if built.len() >= KEPT {
-                built.remove(0);
+        let (model, files) = Self::build(description, rolling)?;
+        // A file whose stamp cannot be read cannot be checked: such a model is not kept.
+        if let Some(files) = files.into_iter().collect::<Option<Vec<_>>>() {
+            let mut kept = KEPT.lock().unwrap_or_else(|e| e.into_inner());
+            kept.retain(|k| !(k.rolling == rolling && k.model.description == *description));
+            if kept.len() >= HOW_MANY {
+                kept.remove(0);
             }
-            built.push((rolling, model.clone()));
+            kept.push(Kept {
+                rolling,
+                model: model.clone(),
+                files,
+            });
         }
         Ok(model)
     }
 
-    fn build(description: &HandDescription, rolling: RollingJoints) -> Result<HandModel> {
+    /// The model, and the stamp of every mesh file it loaded (taken before reading it).
+    fn build(
+        description: &HandDescription,
+        rolling: RollingJoints,
+    ) -> Result<(HandModel, Vec<Option<FileStamp>>)> {
         let source = description.urdf_source.clone();
         let err = |element: String, reason: String| AgentError::Model {
             file: source.clone(),
@@ -364,12 +381,13 @@ impl HandModel {
             )
         })?;
         let grasp_frame = bodies[body].rest_pose * link_pose * urdf_pose(frame.xyz, frame.rpy);
-        Ok(HandModel {
+        let model = HandModel {
             description: description.clone(),
             bodies,
             joints,
             grasp_frame,
-        })
+        };
+        Ok((model, resolver.loaded.into_inner()))
     }
 
     /// How far the open hand reaches beyond its grasp frame along the approach (the frame's z):
@@ -760,12 +778,37 @@ fn volume_mass(
     Ok(MassProperties::combine(&parts).expect("at least one shape"))
 }
 
+/// A file as it was when a model was built from it.
+#[derive(Clone, Debug, PartialEq)]
+struct FileStamp {
+    path: PathBuf,
+    len: u64,
+    modified: std::time::SystemTime,
+}
+
+impl FileStamp {
+    fn of(path: &Path) -> Option<FileStamp> {
+        let meta = std::fs::metadata(path).ok()?;
+        Some(FileStamp {
+            path: path.to_path_buf(),
+            len: meta.len(),
+            modified: meta.modified().ok()?,
+        })
+    }
+
+    fn unchanged(&self) -> bool {
+        FileStamp::of(&self.path).as_ref() == Some(self)
+    }
+}
+
 /// Resolves URDF mesh file names: `package://NAME/rest` against package directories
 /// (`<dir>/NAME/rest`, then the URDF's own directory and its two parents, where a package
 /// usually sits), `file://` and relative paths against the URDF's directory.
 struct MeshResolver {
     base: Option<PathBuf>,
     package_paths: Vec<PathBuf>,
+    /// The stamp of every file resolved, in order (`None` where it could not be read).
+    loaded: RefCell<Vec<Option<FileStamp>>>,
 }
 
 impl MeshResolver {
@@ -781,10 +824,18 @@ impl MeshResolver {
         MeshResolver {
             base,
             package_paths: paths,
+            loaded: RefCell::new(Vec::new()),
         }
     }
 
+    /// The file `filename` names, stamped as it is now (before it is read).
     fn resolve(&self, filename: &str) -> std::result::Result<PathBuf, String> {
+        let path = self.find(filename)?;
+        self.loaded.borrow_mut().push(FileStamp::of(&path));
+        Ok(path)
+    }
+
+    fn find(&self, filename: &str) -> std::result::Result<PathBuf, String> {
         if let Some(rest) = filename.strip_prefix("package://") {
             let tried: Vec<PathBuf> = self.package_paths.iter().map(|p| p.join(rest)).collect();
             return tried.iter().find(|p| p.is_file()).cloned().ok_or_else(|| {
