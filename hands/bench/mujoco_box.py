@@ -321,7 +321,12 @@ def agent_command(agent, hand, geometry, scenario, data_dir):
 
 
 def agent_trial(command):
-    report = json.loads(subprocess.run(command, capture_output=True, text=True).stdout)
+    """The agent's real-time factor and the box's rise (a failed grasp exits with 3 but
+    reports; a run that reports nothing ends the benchmark with the agent's message)."""
+    run = subprocess.run(command, capture_output=True, text=True)
+    if not run.stdout.strip():
+        raise SystemExit(f"{' '.join(command)}\n{run.stderr.strip()}")
+    report = json.loads(run.stdout)
     return report["rtf"], report["object_dz"]
 
 
@@ -367,4 +372,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except FileNotFoundError as e:
+        raise SystemExit(f"mujoco_box: {e.filename}: no such file (see --data and --agent)")
