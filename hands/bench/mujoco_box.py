@@ -164,7 +164,8 @@ def softhand(data_dir):
     closed = {"synergy": SOFTHAND_SIGMA_SCALING}
     # The palm's x axis (the side the fingers close toward) points down, the fingers along x.
     turn = "0.7071068 0 0.7071068 0"
-    grasp_point = (0.0116, 0.015, 0.085)
+    # The SoftHand plugin's grasp frame (the agent's like models both run through the plugin).
+    grasp_point = (0.0116, 0.015, 0.11)
     return Hand(xml, turn, tendons, equality, actuators, closed, "soft_hand_palm_link", grasp_point)
 
 
