@@ -685,6 +685,9 @@ fn file_part(s: &str) -> String {
 /// The runs of one cell: their records and the runs that ended with an error.
 type CellRuns = (Vec<RunRecord>, Vec<RunError>);
 
+/// Collision shapes of a hand in its grasp frame.
+type HandShapes = Vec<(nalgebra::Isometry3<f64>, grasp_geometry::CollisionShape)>;
+
 struct HandEntry {
     label: String,
     request: HandRequest,
@@ -811,6 +814,8 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     // The runs: every scene instance once, played by every hand and grasp source.
     let total = scenes.len() * args.runs * hands.len() * args.planners.len();
     let mut done = 0;
+    // Each hand's closed shape for pushing, taken by its first run that pushes.
+    let mut closed_hands: Vec<Option<HandShapes>> = vec![None; hands.len()];
     // Per (scene, hand, grasp source) index: the reports and the errors.
     let mut records: BTreeMap<(usize, usize, usize), CellRuns> = BTreeMap::new();
     for (si, scene) in scenes.iter().enumerate() {
@@ -830,6 +835,7 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
                     });
                     let result = play_one(
                         hand,
+                        &mut closed_hands[hi],
                         entry,
                         &args.hand_path,
                         instance.clone(),
@@ -947,6 +953,7 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
 #[allow(clippy::too_many_arguments)]
 fn play_one(
     hand: &HandEntry,
+    closed_hand: &mut Option<HandShapes>,
     entry: &str,
     plugin_dirs: &[PathBuf],
     instance: crate::scene::SceneInstance,
@@ -976,8 +983,11 @@ fn play_one(
         databases,
     )?;
     let closed_hand = if params.push_leftovers && in_shelf {
-        let hand = hand.request.create()?;
-        Some(crate::compete::closed_hand_shapes(hand, rolling, sim)?)
+        if closed_hand.is_none() {
+            let emulator = hand.request.create()?;
+            *closed_hand = Some(crate::compete::closed_hand_shapes(emulator, rolling, sim)?);
+        }
+        closed_hand.clone()
     } else {
         None
     };
