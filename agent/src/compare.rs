@@ -804,7 +804,7 @@ pub fn run(args: &CompareArgs) -> Result<ExitCode> {
     }
 
     if args.push_leftovers && scenes.iter().all(|s| s.file.shelf.is_none()) {
-        eprintln!("warning: --push-leftovers is only used in scenes with a shelf");
+        eprintln!("{}", crate::compete::PUSH_WITHOUT_SHELF);
     }
     create_dir(&args.out)?;
     if let Some(dir) = &args.log_dir {

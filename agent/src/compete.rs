@@ -169,6 +169,11 @@ pub fn world_aabb(object: &ObjectModel, pose: &Isometry3<f64>) -> Bounds {
     (lo, hi)
 }
 
+/// What `agent compete` and `agent compare` say when `--push-leftovers` is given for scenes
+/// without a shelf, where it does nothing.
+pub const PUSH_WITHOUT_SHELF: &str =
+    "warning: --push-leftovers is only used in scenes with a shelf";
+
 /// Settings of a run.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunParams {
@@ -1445,7 +1450,8 @@ fn plan_drag(
 
 /// Carries out a [`DragPlan`] of object `i`: in over the objects, down onto it until the hand
 /// presses (guarded), [`DRAG_PRESS`] further if it presses with its palm, toward the open side
-/// by [`DRAG_DISTANCE`], then up and out. Returns how far the object moved (`None`: the hand found nothing to press on).
+/// by [`DRAG_DISTANCE`], then up and out. Returns how far the object moved (`None`: the hand
+/// found nothing to press on).
 fn drag_forward(
     agent: &mut Agent<'_>,
     i: usize,

@@ -625,7 +625,7 @@ fn compete(args: &CompeteArgs) -> Result<ExitCode> {
         .map_err(|e| AgentError::invalid("simulation settings", e))?;
     let request = args.hand.request()?;
     if args.push_leftovers && scene.shelf.is_none() {
-        eprintln!("warning: --push-leftovers is only used in scenes with a shelf");
+        eprintln!("{}", agent::compete::PUSH_WITHOUT_SHELF);
     }
     // The fist the shelf agent may push with, the same in every run.
     let closed_hand = if args.push_leftovers && scene.shelf.is_some() {
