@@ -133,28 +133,48 @@ fn a_small_benchmark_has_its_cases_and_the_same_results_twice() {
     assert_eq!(first["version"], competition::grasp_bench::CASE_SET_VERSION);
     assert_eq!(first["subset"], true);
     let cases = first["cases"].as_array().unwrap();
-    assert_eq!(cases.len(), 2, "one hand × two objects × one mass");
-    let objects: Vec<&str> = cases
+    assert_eq!(
+        cases.len(),
+        4,
+        "one hand × two procedures × two objects × one mass"
+    );
+    let order: Vec<(&str, &str)> = cases
         .iter()
-        .map(|c| c["object"].as_str().unwrap())
+        .map(|c| {
+            (
+                c["approach"].as_str().unwrap(),
+                c["object"].as_str().unwrap(),
+            )
+        })
         .collect();
-    assert_eq!(objects, ["box", "sphere"], "cases in set order");
+    assert_eq!(
+        order,
+        [
+            ("fixed", "box"),
+            ("fixed", "sphere"),
+            ("guarded", "box"),
+            ("guarded", "sphere")
+        ],
+        "cases in set order"
+    );
     assert_eq!(cases[1]["class"], "round");
     assert_eq!(cases[0]["class"], "box_like");
-    let all = first["summary"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|r| r["objects"] == "all")
-        .expect("a row over all objects");
-    assert_eq!(all["cases"], 2);
-    let failed: u64 = all["failures"]
-        .as_object()
-        .unwrap()
-        .values()
-        .map(|v| v.as_u64().unwrap())
-        .sum();
-    assert_eq!(all["lifted"].as_u64().unwrap() + failed, 2, "{all}");
+    for approach in ["fixed", "guarded"] {
+        let all = first["summary"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["objects"] == "all" && r["approach"] == approach)
+            .expect("a row over all objects for each procedure");
+        assert_eq!(all["cases"], 2);
+        let failed: u64 = all["failures"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|v| v.as_u64().unwrap())
+            .sum();
+        assert_eq!(all["lifted"].as_u64().unwrap() + failed, 2, "{all}");
+    }
     // One thread or two: the same numbers.
     assert_eq!(bench_json("1"), first);
 }

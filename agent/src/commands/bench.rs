@@ -17,7 +17,9 @@ use serde::Serialize;
 use competition::database::{BuildInputs, build};
 use competition::grasp_bench::cases::{DEFAULT_HANDS, MassChoice};
 use competition::grasp_bench::run::RunSettings;
-use competition::grasp_bench::{BenchInputs, bench_objects, object_entries, run_benchmark, tables};
+use competition::grasp_bench::{
+    APPROACHES, BenchInputs, bench_objects, object_entries, run_benchmark, tables,
+};
 use competition::objects::ObjectRequest;
 use competition::trial::{TrialParams, TrialSetup, run_trial};
 use competition::{CompetitionError, Result};
@@ -75,6 +77,10 @@ pub struct BenchArgs {
     /// Only this mass of the `--grasps` set: `own` or `competition` (0.5 kg); repeatable.
     #[arg(long = "mass", value_name = "MASS", value_parser = ["own", "competition"], requires = "grasps")]
     pub masses: Vec<String>,
+    /// Only this grasp procedure of the `--grasps` set: `fixed` or `guarded` (as `agent trial
+    /// --approach`); repeatable.
+    #[arg(long = "approach", value_name = "APPROACH", value_parser = ["fixed", "guarded"], requires = "grasps")]
+    pub approaches: Vec<String>,
     /// List the objects of the `--grasps` set with their extents, fill ratio, class and
     /// whether they are hand-sized, and run nothing.
     #[arg(long = "list-objects", requires = "grasps")]
@@ -378,6 +384,10 @@ fn run_grasps(args: &BenchArgs) -> Result<ExitCode> {
         masses: MassChoice::ALL
             .into_iter()
             .filter(|m| args.masses.is_empty() || args.masses.iter().any(|k| k == m.key()))
+            .collect(),
+        approaches: APPROACHES
+            .into_iter()
+            .filter(|a| args.approaches.is_empty() || args.approaches.contains(&a.to_string()))
             .collect(),
         settings: RunSettings {
             sim: args.sim.config()?,

@@ -10,11 +10,16 @@ use super::classes::{ObjectClass, ObjectShape};
 use super::size::is_hand_sized;
 use crate::error::{CompetitionError, Result};
 use crate::scene::{ObjectSource, object_set_in_dir};
+use crate::trial::Approach;
 
 /// The version of the case set: the objects' order and masses, the hands' defaults, the trial
-/// procedure and seed, the class and size rules. It changes whenever any of them does, so that
+/// procedures and seed, the class and size rules. It changes whenever any of them does, so that
 /// two tables with the same version are comparable.
-pub const CASE_SET_VERSION: &str = "grasp-bench-3";
+pub const CASE_SET_VERSION: &str = "grasp-bench-4";
+
+/// The grasp procedures of the case set, in case order: the paper's fixed pose, and the guarded
+/// approach.
+pub const APPROACHES: [Approach; 2] = [Approach::Fixed, Approach::Guarded];
 
 /// The built-in objects of the case set, in case order.
 pub const BUILTIN_OBJECTS: [&str; 6] = ["box", "cylinder", "sphere", "mug", "bottle", "ball"];
@@ -137,22 +142,35 @@ impl BenchHand {
     }
 }
 
-/// One case: indices into the set's objects and hands, and the mass.
+/// One case: indices into the set's objects and hands, the grasp procedure and the mass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Case {
     pub hand: usize,
+    pub approach: Approach,
     pub object: usize,
     pub mass: MassChoice,
 }
 
-/// The cases of `hands` × `objects` × `masses`, hand-major: the order of the JSON and of every
-/// table.
-pub fn cases(hands: usize, objects: usize, masses: &[MassChoice]) -> Vec<Case> {
-    let mut all = Vec::with_capacity(hands * objects * masses.len());
+/// The cases of `hands` × `approaches` × `objects` × `masses`, hand-major: the order of the
+/// JSON and of every table.
+pub fn cases(
+    hands: usize,
+    approaches: &[Approach],
+    objects: usize,
+    masses: &[MassChoice],
+) -> Vec<Case> {
+    let mut all = Vec::with_capacity(hands * approaches.len() * objects * masses.len());
     for hand in 0..hands {
-        for object in 0..objects {
-            for &mass in masses {
-                all.push(Case { hand, object, mass });
+        for &approach in approaches {
+            for object in 0..objects {
+                for &mass in masses {
+                    all.push(Case {
+                        hand,
+                        approach,
+                        object,
+                        mass,
+                    });
+                }
             }
         }
     }

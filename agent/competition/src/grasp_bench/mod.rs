@@ -17,13 +17,14 @@ use std::path::PathBuf;
 use plugin_host::HandRequest;
 use serde::Serialize;
 
-pub use cases::CASE_SET_VERSION;
+pub use cases::{APPROACHES, CASE_SET_VERSION};
 use cases::{BenchHand, BenchObject, MassChoice, cases, object_sources, restricted};
 use classes::ObjectClass;
 use run::{CaseResult, RunSettings, closing_sweeps, load_objects, parallel_map, run_case};
 use tables::SummaryRow;
 
 use crate::error::{CompetitionError, Result};
+use crate::trial::Approach;
 
 /// What to benchmark.
 #[derive(Clone, Debug)]
@@ -33,6 +34,8 @@ pub struct BenchInputs {
     pub datasets: Vec<PathBuf>,
     /// Only these objects of the set (all when empty): a subset, for a quick look.
     pub only: Vec<String>,
+    /// The grasp procedures of every case (the set has both of [`APPROACHES`]).
+    pub approaches: Vec<Approach>,
     /// The masses of every object (the set has both).
     pub masses: Vec<MassChoice>,
     pub settings: RunSettings,
@@ -45,8 +48,9 @@ pub struct BenchReport {
     pub version: &'static str,
     pub hands: Vec<String>,
     pub objects: Vec<ObjectEntry>,
+    pub approaches: Vec<Approach>,
     pub masses: Vec<MassChoice>,
-    /// Whether objects or masses were left out: then the figures are not the set's.
+    /// Whether objects, procedures or masses were left out: then the figures are not the set's.
     pub subset: bool,
     pub cases: Vec<CaseResult>,
     pub summary: Vec<SummaryRow>,
@@ -56,11 +60,12 @@ impl BenchReport {
     /// The line above the tables: the version and the size of the set.
     pub fn title(&self) -> String {
         format!(
-            "Grasp benchmark {}{}: {} cases ({} hands × {} objects × {} masses)",
+            "Grasp benchmark {}{}: {} cases ({} hands × {} procedures × {} objects × {} masses)",
             self.version,
             if self.subset { ", a subset" } else { "" },
             self.cases.len(),
             self.hands.len(),
+            self.approaches.len(),
             self.objects.len(),
             self.masses.len()
         )
@@ -148,8 +153,19 @@ pub fn run_benchmark(
     if inputs.masses.is_empty() {
         return Err(CompetitionError::invalid("masses", "no mass given"));
     }
+    if inputs.approaches.is_empty() {
+        return Err(CompetitionError::invalid(
+            "approaches",
+            "no grasp procedure given",
+        ));
+    }
     let objects = bench_objects(inputs)?;
-    let all = cases(hands.len(), objects.len(), &inputs.masses);
+    let all = cases(
+        hands.len(),
+        &inputs.approaches,
+        objects.len(),
+        &inputs.masses,
+    );
     let total = all.len();
     let sweeps = closing_sweeps(&hands, &inputs.settings);
     let results = parallel_map(
@@ -162,8 +178,11 @@ pub fn run_benchmark(
         version: CASE_SET_VERSION,
         hands: hands.iter().map(|h| h.name.clone()).collect(),
         objects: object_entries(&objects),
+        approaches: inputs.approaches.clone(),
         masses: inputs.masses.clone(),
-        subset: !inputs.only.is_empty() || inputs.masses.len() < MassChoice::ALL.len(),
+        subset: !inputs.only.is_empty()
+            || inputs.masses.len() < MassChoice::ALL.len()
+            || APPROACHES.iter().any(|a| !inputs.approaches.contains(a)),
         summary: tables::summarize(&results),
         cases: results,
     })

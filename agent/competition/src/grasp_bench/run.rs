@@ -10,13 +10,14 @@ use super::cases::{BenchHand, BenchObject, Case, MassChoice, SEED};
 use super::classes::ObjectClass;
 use crate::error::Result;
 use crate::hand_shapes::ClosingSweep;
-use crate::trial::{GraspOutcome, TrialParams, TrialReport, TrialSetup, run_trial};
+use crate::trial::{Approach, GraspOutcome, TrialParams, TrialReport, TrialSetup, run_trial};
 
 /// The result of one case, as the JSON lists it. Nothing here depends on timing, so two runs
 /// of the same set give the same results.
 #[derive(Clone, Debug, Serialize)]
 pub struct CaseResult {
     pub hand: String,
+    pub approach: Approach,
     pub object: String,
     pub dataset: String,
     pub class: ObjectClass,
@@ -120,11 +121,12 @@ pub fn run_case(
     let object = &objects[case.object];
     let model = object.model(case.mass);
     let report = match &sweeps[case.hand] {
-        Ok(sweep) => trial(hand, sweep, model, settings).map_err(|e| e.to_string()),
+        Ok(sweep) => trial(hand, sweep, model, case.approach, settings).map_err(|e| e.to_string()),
         Err(e) => Err(e.clone()),
     };
     let base = CaseResult {
         hand: hand.name.clone(),
+        approach: case.approach,
         object: object.name.clone(),
         dataset: object.dataset.clone(),
         class: object.class,
@@ -174,11 +176,13 @@ pub fn closing_sweeps(
         .collect()
 }
 
-/// One trial as `agent trial` runs it: the default top grasp from the hand's closing sweep.
+/// One trial as `agent trial --approach` runs it: the default top grasp from the hand's closing
+/// sweep.
 fn trial(
     hand: &BenchHand,
     sweep: &ClosingSweep,
     object: &grasp_geometry::ObjectModel,
+    approach: Approach,
     settings: &RunSettings,
 ) -> Result<TrialReport> {
     let sweep = sweep.clone();
@@ -189,6 +193,7 @@ fn trial(
         closing_sweep: Some(sweep),
         params: TrialParams {
             seed: SEED,
+            approach,
             ..TrialParams::default()
         },
         sim: settings.sim.clone(),

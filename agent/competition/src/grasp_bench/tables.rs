@@ -1,5 +1,6 @@
-//! The benchmark's summary: per hand and object class (and over all objects, and over the
-//! hand-sized ones) the success rate and the count of each failure kind, as JSON and Markdown.
+//! The benchmark's summary: per hand, grasp procedure and object class (and over all objects,
+//! and over the hand-sized ones) the success rate and the count of each failure kind, as JSON
+//! and Markdown.
 
 use std::collections::BTreeMap;
 
@@ -7,11 +8,13 @@ use serde::Serialize;
 
 use super::classes::ObjectClass;
 use super::run::{CaseResult, FAILURE_KINDS};
+use crate::trial::Approach;
 
 /// One row of the summary.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SummaryRow {
     pub hand: String,
+    pub approach: Approach,
     /// An object class's label, `hand-sized` or `all`.
     pub objects: String,
     pub cases: usize,
@@ -56,20 +59,21 @@ impl Group {
     }
 }
 
-/// The summary of `results`: hands in order of first appearance, empty groups left out.
+/// The summary of `results`: hands and their procedures in order of first appearance, empty
+/// groups left out.
 pub fn summarize(results: &[CaseResult]) -> Vec<SummaryRow> {
-    let mut hands: Vec<&str> = Vec::new();
+    let mut runs: Vec<(&str, Approach)> = Vec::new();
     for r in results {
-        if !hands.contains(&r.hand.as_str()) {
-            hands.push(&r.hand);
+        if !runs.contains(&(r.hand.as_str(), r.approach)) {
+            runs.push((&r.hand, r.approach));
         }
     }
     let mut rows = Vec::new();
-    for hand in hands {
+    for (hand, approach) in runs {
         for group in Group::all() {
             let cases: Vec<&CaseResult> = results
                 .iter()
-                .filter(|r| r.hand == hand && group.holds(r))
+                .filter(|r| r.hand == hand && r.approach == approach && group.holds(r))
                 .collect();
             if cases.is_empty() {
                 continue;
@@ -82,6 +86,7 @@ pub fn summarize(results: &[CaseResult]) -> Vec<SummaryRow> {
             }
             rows.push(SummaryRow {
                 hand: hand.to_string(),
+                approach,
                 objects: group.label(),
                 cases: cases.len(),
                 lifted,
@@ -95,11 +100,11 @@ pub fn summarize(results: &[CaseResult]) -> Vec<SummaryRow> {
 
 /// The summary as a Markdown table under a heading line that names the case set.
 pub fn markdown(title: &str, rows: &[SummaryRow]) -> String {
-    let mut out = format!("{title}\n\n| hand | objects | cases | lifted | rate |");
+    let mut out = format!("{title}\n\n| hand | approach | objects | cases | lifted | rate |");
     for (_, label) in FAILURE_KINDS {
         out.push_str(&format!(" {label} |"));
     }
-    out.push_str("\n|---|---|---:|---:|---:|");
+    out.push_str("\n|---|---|---|---:|---:|---:|");
     out.push_str(&"---:|".repeat(FAILURE_KINDS.len()));
     out.push('\n');
     for row in rows {
@@ -108,8 +113,9 @@ pub fn markdown(title: &str, rows: &[SummaryRow]) -> String {
             other => other.to_string(),
         };
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {:.0} % |",
+            "| {} | {} | {} | {} | {} | {:.0} % |",
             row.hand,
+            row.approach,
             objects,
             row.cases,
             row.lifted,
