@@ -378,6 +378,9 @@ fn urdf_only_hands_run_through_the_generic_emulator() {
         package.to_str().unwrap(),
         "--object",
         "box",
+        // The paper's procedure: this pins the generic emulator, not the approach.
+        "--approach",
+        "fixed",
         "--json",
     ]);
     let r = json(&o);

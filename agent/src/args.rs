@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use competition::objects::MAX_TRIANGLES_RANGE;
+use competition::trial::Approach;
 use competition::{CompetitionError, Result};
 use grasp_sim::{RollingJoints, SimConfig};
 use plugin_host::HandRequest;
@@ -119,6 +120,17 @@ impl SimArgs {
             .map_err(|e| CompetitionError::invalid("simulation settings", e.to_string()))?;
         Ok(config)
     }
+}
+
+/// How the hand reaches a grasp: the flag of every command that grasps (trial, compete, db
+/// build), so that they all run the same procedure.
+#[derive(Args, Clone, Debug, Default)]
+pub struct ApproachArgs {
+    /// How the hand reaches each grasp: `guarded` (from the grasp pose on along the grasp
+    /// frame's z until it presses on something, then it closes there) or `fixed` (it closes at
+    /// the grasp pose, the paper's database procedure).
+    #[arg(long, default_value_t = Approach::default())]
+    pub approach: Approach,
 }
 
 /// How big a mesh may be: the flag of every command that loads objects.

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::Args;
 use competition::{CompetitionError, Result};
 
-use crate::args::{HandArgs, MeshArgs, SimArgs, create_output_dir, seed};
+use crate::args::{ApproachArgs, HandArgs, MeshArgs, SimArgs, create_output_dir, seed};
 
 #[derive(Args)]
 pub struct CompeteArgs {
@@ -30,6 +30,8 @@ pub struct CompeteArgs {
     /// toward the box with the open hand.
     #[arg(long = "push-leftovers")]
     push_leftovers: bool,
+    #[command(flatten)]
+    approach: ApproachArgs,
     /// Number of runs; run k uses seed S + k.
     #[arg(long, default_value_t = 1)]
     runs: usize,
@@ -116,6 +118,7 @@ pub fn compete(args: &CompeteArgs) -> Result<ExitCode> {
             params: RunParams {
                 seed,
                 push_leftovers: args.push_leftovers,
+                approach: args.approach.approach,
                 ..RunParams::default()
             },
             sim: sim.clone(),

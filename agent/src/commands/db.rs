@@ -8,7 +8,7 @@ use competition::grasps::WayIn;
 use competition::trial::TrialParams;
 use competition::{CompetitionError, Result};
 
-use crate::args::{HandArgs, MeshArgs, PluginArgs, SimArgs, json_object, seed};
+use crate::args::{ApproachArgs, HandArgs, MeshArgs, PluginArgs, SimArgs, json_object, seed};
 
 #[derive(Subcommand)]
 pub enum DbCommand {
@@ -74,6 +74,8 @@ pub struct DbBuildArgs {
     shard: Option<grasp_db::Shard>,
     #[arg(long, default_value_t = 0, value_parser = seed, allow_negative_numbers = true)]
     seed: u64,
+    #[command(flatten)]
+    approach: ApproachArgs,
     /// Progress display: auto, bar, lines or quiet.
     #[arg(long, default_value = "auto")]
     progress: String,
@@ -146,7 +148,10 @@ pub fn db(command: &DbCommand) -> Result<ExitCode> {
                     .map(|_| args.meshes.limit())
                     .transpose()?,
                 seed: args.seed,
-                trial: TrialParams::default(),
+                trial: TrialParams {
+                    approach: args.approach.approach,
+                    ..TrialParams::default()
+                },
                 robustness: args.robustness,
                 sim,
                 rolling: args.sim.rolling_joints,

@@ -6,11 +6,11 @@ use std::process::ExitCode;
 use clap::Args;
 use competition::hand_shapes::ClosingSweep;
 use competition::objects::ObjectRequest;
-use competition::trial::{Approach, TrialParams, TrialReport, TrialSetup, run_trial};
+use competition::trial::{TrialParams, TrialReport, TrialSetup, run_trial};
 use competition::{CompetitionError, Result};
 use grasp_sim::convert::parse_pose;
 
-use crate::args::{HandArgs, MeshArgs, SimArgs, check_output_file, seed};
+use crate::args::{ApproachArgs, HandArgs, MeshArgs, SimArgs, check_output_file, seed};
 
 #[derive(Args)]
 pub struct TrialArgs {
@@ -31,10 +31,8 @@ pub struct TrialArgs {
     /// Hand closure, 0 open to 1 closed.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     command: f64,
-    /// How the hand reaches the grasp: `fixed` (it closes at the grasp pose) or `guarded` (it
-    /// moves on along the grasp frame's z until it presses on something, then closes).
-    #[arg(long, default_value = "fixed")]
-    approach: Approach,
+    #[command(flatten)]
+    approach: ApproachArgs,
     #[arg(long, default_value_t = 0, value_parser = seed, allow_negative_numbers = true)]
     seed: u64,
     /// Rise of the object's centre of mass that counts as success, m.
@@ -66,7 +64,7 @@ pub fn trial(args: &TrialArgs) -> Result<ExitCode> {
         closure: args.command,
         success_rise: args.threshold,
         seed: args.seed,
-        approach: args.approach,
+        approach: args.approach.approach,
         ..TrialParams::default()
     };
     params.validate()?;

@@ -10,12 +10,13 @@ use serde::Serialize;
 
 use crate::hand_shapes::ClosingSweep;
 
-/// How the hand reaches its grasp before it closes.
+/// How the hand reaches its grasp before it closes. The default is the guarded approach: on the
+/// grasp benchmark it lifts at least as many hand-sized objects as the fixed pose with every
+/// shipped hand (docs/grasp-benchmark.md).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Approach {
     /// The hand starts at the grasp pose and closes there (the paper's database procedure).
-    #[default]
     Fixed,
     /// From the grasp pose the hand moves on along its grasp frame's z axis, toward the
     /// object, at [`GUARDED_SPEED`], until it presses on something
@@ -23,6 +24,7 @@ pub enum Approach {
     /// [`GUARDED_TRAVEL`], stopping short of where its closing fingers would reach the object's
     /// support ([`guarded_travel`]); it closes there, the wrist holding its pose, so that the palm and
     /// the support shape the grasp.
+    #[default]
     Guarded,
 }
 

@@ -96,7 +96,7 @@ impl Default for TrialParams {
             success_rise: SUCCESS_RISE,
             seed: 0,
             ground_friction: 0.5,
-            approach: Approach::Fixed,
+            approach: Approach::default(),
         }
     }
 }

@@ -44,14 +44,18 @@ pub fn set_command(sim: &mut Simulation, command: &[f64]) {
     sim.hand.as_mut().expect("a hand").set_command(command);
 }
 
-/// The scored lift trial of `agent trial` with the ReFlex at its default top grasp.
+/// The scored lift trial of `agent trial --approach fixed` (the paper's procedure: the hand
+/// closes where it is placed) with the ReFlex at its default top grasp.
 pub fn lift_trial(object: &str) -> competition::trial::TrialReport {
     let setup = competition::trial::TrialSetup {
         hand: Box::new(Reflex::create(&HandConfig::default()).expect("the ReFlex builds")),
         object: Some(grasp_geometry::builtin_object(object).expect("a built-in object")),
         grasp_pose: None,
         closing_sweep: None,
-        params: competition::trial::TrialParams::default(),
+        params: competition::trial::TrialParams {
+            approach: competition::trial::Approach::Fixed,
+            ..Default::default()
+        },
         sim: SimConfig::default(),
         rolling: Default::default(),
         log: None,
