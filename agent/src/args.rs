@@ -7,8 +7,14 @@ use competition::objects::MAX_TRIANGLES_RANGE;
 use competition::{CompetitionError, Result};
 use grasp_sim::{RollingJoints, SimConfig};
 use plugin_host::HandRequest;
+use serde::{Deserialize, Serialize};
 
-#[derive(Args, Clone, Debug, Default)]
+use crate::run_record::as_text;
+
+// The option groups are also the settings of a log's `run` record (`crate::run_record`):
+// serialisable, every field read back or refused.
+#[derive(Args, Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PluginArgs {
     /// Extra directory (or file) to search for plugins, hands and planners alike, before the
     /// default ones; repeatable.
@@ -16,7 +22,8 @@ pub struct PluginArgs {
     pub plugin_path: Vec<PathBuf>,
 }
 
-#[derive(Args)]
+#[derive(Args, Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HandArgs {
     /// Hand plugin name (see `agent hands`).
     #[arg(long)]
@@ -40,6 +47,24 @@ pub struct HandArgs {
 }
 
 impl HandArgs {
+    /// The paths among these options, each with its flag.
+    pub fn paths(&self) -> Vec<(&'static str, PathBuf)> {
+        let mut paths = Vec::new();
+        paths.extend(self.hand_urdf.iter().map(|p| ("--hand-urdf", p.clone())));
+        paths.extend(
+            self.hand_sidecar
+                .iter()
+                .map(|p| ("--hand-sidecar", p.clone())),
+        );
+        paths.extend(
+            self.package_path
+                .iter()
+                .map(|p| ("--package-path", p.clone())),
+        );
+        paths.extend((self.plugins.plugin_path.iter()).map(|p| ("--plugin-path", p.clone())));
+        paths
+    }
+
     pub fn request(&self) -> Result<HandRequest> {
         let parameters = match &self.hand_params {
             Some(text) => match serde_json::from_str::<serde_json::Value>(text) {
@@ -67,10 +92,12 @@ impl HandArgs {
 
 // Numbers may be negative after a space (`--substep -1`): clap takes them for values, and the
 // range checks that follow name the valid range.
-#[derive(Args, Clone, Debug)]
+#[derive(Args, Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SimArgs {
     /// Physics substep, s (1e-5 to 0.01).
     #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
+    #[serde(with = "as_text")]
     pub substep: f64,
     /// Control step, s: a whole number of substeps, at most 0.1 s.
     #[arg(
@@ -78,6 +105,7 @@ pub struct SimArgs {
         default_value_t = 0.01,
         allow_negative_numbers = true
     )]
+    #[serde(with = "as_text")]
     pub control_step: f64,
     /// rapier solver iterations per substep (1 to 100).
     #[arg(long = "solver-iterations", default_value_t = 1)]
@@ -88,6 +116,7 @@ pub struct SimArgs {
         default_value_t = 250.0,
         allow_negative_numbers = true
     )]
+    #[serde(with = "as_text")]
     pub contact_frequency: f64,
     /// rapier's length unit, m (scales its contact tolerances).
     #[arg(
@@ -95,6 +124,7 @@ pub struct SimArgs {
         default_value_t = 0.1,
         allow_negative_numbers = true
     )]
+    #[serde(with = "as_text")]
     pub length_unit: f64,
     /// Rolling-contact joints: `merged` (one joint at the midpoint of the two axes, exact link
     /// orientations and synergy maths, about twice as fast) or `exact` (two axes and an exact
@@ -122,7 +152,8 @@ impl SimArgs {
 }
 
 /// How big a mesh may be: the flag of every command that loads objects.
-#[derive(Args, Clone, Debug, Default)]
+#[derive(Args, Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MeshArgs {
     /// Simplify meshes of more triangles than this as they are read, before collision shapes
     /// and mass properties are computed from them (4 to 1000000) [default: 100000].
@@ -211,4 +242,12 @@ pub fn json_object(
         },
         None => Ok(serde_json::Map::new()),
     }
+}
+
+/// `text` as a path, when an option that takes a built-in name or a path (`--object`,
+/// `--scene`, `--objects`) was given one: it has a directory separator or an extension.
+pub fn file_like(flag: &'static str, text: &str) -> Option<(&'static str, PathBuf)> {
+    let path = Path::new(text);
+    (path.components().count() > 1 || path.extension().is_some())
+        .then(|| (flag, path.to_path_buf()))
 }

@@ -14,9 +14,10 @@ macro_rules! out {
 
 mod args;
 mod commands;
+mod run_record;
 
 use args::PluginArgs;
-use commands::{bench, compare, compete, db, hands, plan, planners, trial};
+use commands::{bench, compare, compete, db, hands, plan, planners, replay, trial};
 
 /// Prints to stdout; a closed pipe (`agent ... | head`) ends the program quietly instead of
 /// panicking.
@@ -72,6 +73,9 @@ enum Command {
     /// Compare hands × grasp sources × scenes over seeded runs: success rates with 95 % Wilson
     /// intervals, scores and times as Markdown, CSV and JSON tables and an SVG plot.
     Compare(compare::CompareArgs),
+    /// Re-run a trial or competition run from its log (`agent trial --log`, `agent compete
+    /// --log-dir`) and say whether it comes out the same bit for bit: exit 0 if so, 4 if not.
+    Replay(replay::ReplayArgs),
 }
 
 /// A command line clap rejects. A value it cannot read (`--seed -1`) is a bad input like any
@@ -114,6 +118,7 @@ fn main() -> ExitCode {
         Command::Db(command) => db::db(command),
         Command::Bench(args) => bench::run(args),
         Command::Compare(args) => compare::compare(args),
+        Command::Replay(args) => replay::replay(args),
     };
     match result {
         Ok(code) => code,

@@ -11,11 +11,18 @@ use grasp_sim::contacts::wrench_about;
 use grasp_sim::hand::model::Visual;
 use grasp_sim::simulation::Simulation;
 use nalgebra::Isometry3;
-use trial_log::{ContactWrench, FrameTransform, Pose, SceneEntity, Shape, TrialLog, WORLD_FRAME};
+use trial_log::{
+    ContactWrench, FrameTransform, MetadataRecord, Pose, SceneEntity, Shape, TrialLog, WORLD_FRAME,
+};
 
 use crate::error::{CompetitionError, Result};
 
 pub const WRIST_FRAME: &str = "wrist";
+
+/// The fields of a trial's or run's report that measure the machine, not the simulation: left
+/// out of the log's result, so that the same run logs the same bytes (they stay on stdout and
+/// in `--json`).
+pub const WALL_CLOCK_FIELDS: [&str; 2] = ["wall_time_s", "rtf"];
 
 pub struct Recorder {
     log: TrialLog,
@@ -71,8 +78,14 @@ fn mesh(pose: &Pose, mesh: &TriMesh) -> Shape {
 }
 
 impl Recorder {
-    pub fn create(path: &Path, metadata: &[(String, String)]) -> Result<Recorder> {
-        let log = TrialLog::create(path, metadata).map_err(|e| log_error(path, e))?;
+    /// Creates the log with the `"trial"` metadata record `metadata` and then `records`.
+    pub fn create(
+        path: &Path,
+        metadata: &[(String, String)],
+        records: &[MetadataRecord],
+    ) -> Result<Recorder> {
+        let log = TrialLog::create_with_records(path, metadata, records)
+            .map_err(|e| log_error(path, e))?;
         Ok(Recorder {
             log,
             path: path.to_path_buf(),
@@ -226,10 +239,16 @@ impl Recorder {
             .map_err(|e| log_error(&self.path, e))
     }
 
-    /// Writes the result and closes the file.
+    /// Writes the result, without its [`WALL_CLOCK_FIELDS`], and closes the file.
     pub fn finish(mut self, t: f64, result: &serde_json::Value) -> Result<PathBuf> {
+        let mut result = result.clone();
+        if let Some(fields) = result.as_object_mut() {
+            for field in WALL_CLOCK_FIELDS {
+                fields.remove(field);
+            }
+        }
         self.log
-            .result(t, result)
+            .result(t, &result)
             .map_err(|e| log_error(&self.path, e))?;
         let path = self.path.clone();
         self.log.finish().map_err(|e| log_error(&path, e))

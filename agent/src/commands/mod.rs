@@ -7,4 +7,5 @@ pub mod db;
 pub mod hands;
 pub mod plan;
 pub mod planners;
+pub mod replay;
 pub mod trial;

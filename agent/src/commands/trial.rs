@@ -9,10 +9,15 @@ use competition::objects::ObjectRequest;
 use competition::trial::{Approach, TrialParams, TrialReport, TrialSetup, run_trial};
 use competition::{CompetitionError, Result};
 use grasp_sim::convert::parse_pose;
+use serde::{Deserialize, Serialize};
 
 use crate::args::{HandArgs, MeshArgs, SimArgs, check_output_file, seed};
+use crate::run_record::{Origin, as_text, run_record};
 
-#[derive(Args)]
+/// The options of `agent trial`; also the settings of its log's `run` record, without the
+/// outputs (`--log`, `--svg`, `--json`).
+#[derive(Args, Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrialArgs {
     #[command(flatten)]
     hand: HandArgs,
@@ -23,6 +28,7 @@ pub struct TrialArgs {
     /// Mass of the object, kg (required for a bare mesh; replaces a URDF or built-in object's
     /// own).
     #[arg(long, allow_negative_numbers = true)]
+    #[serde(with = "as_text::option")]
     mass: Option<f64>,
     /// World pose of the hand's grasp frame, x,y,z,roll,pitch,yaw (m, rad). Default: a top grasp
     /// with the palm 5 mm above the object.
@@ -30,24 +36,30 @@ pub struct TrialArgs {
     pose: Option<String>,
     /// Hand closure, 0 open to 1 closed.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[serde(with = "as_text")]
     command: f64,
     /// How the hand reaches the grasp: `fixed` (it closes at the grasp pose) or `guarded` (it
     /// moves on along the grasp frame's z until it presses on something, then closes).
     #[arg(long, default_value = "fixed")]
+    #[serde(with = "as_text")]
     approach: Approach,
     #[arg(long, default_value_t = 0, value_parser = seed, allow_negative_numbers = true)]
     seed: u64,
     /// Rise of the object's centre of mass that counts as success, m.
     #[arg(long, default_value_t = competition::trial::SUCCESS_RISE, allow_negative_numbers = true)]
+    #[serde(with = "as_text")]
     threshold: f64,
     /// Write the trial to this MCAP file (opens in Foxglove).
     #[arg(long, value_name = "FILE.mcap")]
+    #[serde(skip)]
     log: Option<PathBuf>,
     /// Draw the grasp (at the end of closing) to this SVG file.
     #[arg(long, value_name = "FILE.svg")]
+    #[serde(skip)]
     svg: Option<PathBuf>,
     /// Print the result as one JSON object.
     #[arg(long)]
+    #[serde(skip)]
     json: bool,
     #[command(flatten)]
     sim: SimArgs,
@@ -56,6 +68,36 @@ pub struct TrialArgs {
 }
 
 pub fn trial(args: &TrialArgs) -> Result<ExitCode> {
+    let report = run(args, &Origin::current()?)?;
+    print_report(&report, args.json);
+    Ok(if report.success {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+impl TrialArgs {
+    /// Writes the log to `log` (`None`: no log) and nothing else: no drawing, no JSON.
+    pub fn logging_to(&self, log: Option<PathBuf>) -> TrialArgs {
+        TrialArgs {
+            log,
+            svg: None,
+            json: false,
+            ..self.clone()
+        }
+    }
+
+    /// The paths among the settings, each with its flag, for a replay to check.
+    pub fn paths(&self) -> Vec<(&'static str, PathBuf)> {
+        let mut paths = self.hand.paths();
+        paths.extend(crate::args::file_like("--object", &self.object));
+        paths
+    }
+}
+
+/// Runs the trial of `args`; its log's `run` record names `origin` as the command line.
+pub fn run(args: &TrialArgs, origin: &Origin) -> Result<TrialReport> {
     let grasp_pose = args
         .pose
         .as_deref()
@@ -77,6 +119,15 @@ pub fn trial(args: &TrialArgs) -> Result<ExitCode> {
     let object = ObjectRequest::parse(&args.object, args.mass)?
         .load_limited(&args.hand.package_path, max_triangles)?;
     let request = args.hand.request()?;
+    let metadata = match &args.log {
+        // Every setting as it applied: the mesh limit too, where it was left to its default.
+        Some(_) => {
+            let mut settings = args.clone();
+            settings.meshes.max_triangles = Some(max_triangles);
+            vec![run_record("trial", origin, &settings, &request)?]
+        }
+        None => Vec::new(),
+    };
     // The default top grasp and the guarded approach keep the closing fingers off the ground:
     // measured on a second instance of the hand closing in free air.
     let closing_sweep = match &object {
@@ -97,17 +148,9 @@ pub fn trial(args: &TrialArgs) -> Result<ExitCode> {
         rolling: args.sim.rolling_joints,
         log: args.log.clone(),
         sketch: args.svg.clone(),
-        metadata: vec![(
-            "command_line".into(),
-            std::env::args().collect::<Vec<_>>().join(" "),
-        )],
+        metadata,
     })?;
-    print_report(&report, args.json);
-    Ok(if report.success {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(3)
-    })
+    Ok(report)
 }
 
 pub fn print_report(report: &TrialReport, json: bool) {

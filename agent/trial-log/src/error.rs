@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong while writing a trial log.
+/// Everything that can go wrong while writing a trial log or reading one back.
 ///
 /// Every variant names the log file, so an error from one of many parallel trials can be traced
 /// back to its file.
@@ -54,6 +54,14 @@ pub enum LogError {
         /// The log file.
         path: PathBuf,
         /// What was wrong with the arguments.
+        reason: String,
+    },
+    /// A log read back is not a complete MCAP file, or a record in it cannot be decoded.
+    #[error("log {} cannot be read: {reason}", path.display())]
+    Read {
+        /// The log file.
+        path: PathBuf,
+        /// What is wrong with it.
         reason: String,
     },
 }

@@ -63,4 +63,7 @@ pub mod metadata_names {
     pub const TRIAL: &str = "trial";
     /// Written by [`TrialLog::result`](crate::TrialLog::result): the result's top-level fields.
     pub const RESULT: &str = "result";
+    /// Written by the `agent` command that ran the trial or competition run: its command line
+    /// and every setting, which `agent replay` re-runs it from.
+    pub const RUN: &str = "run";
 }

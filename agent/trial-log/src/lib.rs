@@ -40,10 +40,11 @@
 //! | `/events` | `foxglove.Log` | protobuf | [`TrialLog::event`] |
 //! | `/result` | `grasp.TrialResult` | JSON | [`TrialLog::result`] |
 //!
-//! Metadata records: `"trial"` (from [`TrialLog::create`]) and `"result"` (from
-//! [`TrialLog::result`]). Chunks are zstd-compressed. A channel appears in the file only once
-//! something was logged on it. The names are also constants in [`topics`], [`schema_names`]
-//! and [`metadata_names`].
+//! Metadata records: `"trial"` (from [`TrialLog::create`]), `"result"` (from
+//! [`TrialLog::result`]) and the caller's (from [`TrialLog::create_with_records`]; the agent's
+//! commands add `"run"`). [`read_log`] reads them and `/result` back. Chunks are
+//! zstd-compressed. A channel appears in the file only once something was logged on it. The
+//! names are also constants in [`topics`], [`schema_names`] and [`metadata_names`].
 
 mod contact;
 mod error;
@@ -52,6 +53,7 @@ mod io_latch;
 mod json_messages;
 mod layout;
 mod pose;
+mod read;
 mod scene;
 mod sim_time;
 mod trial_log;
@@ -61,5 +63,6 @@ pub use error::LogError;
 pub use frame_transform::FrameTransform;
 pub use layout::{metadata_names, schema_names, topics};
 pub use pose::Pose;
+pub use read::{LogContents, first_log_difference, read_log};
 pub use scene::{SceneEntity, Shape};
-pub use trial_log::{DEFAULT_FORCE_ARROW_SCALE, TrialLog};
+pub use trial_log::{DEFAULT_FORCE_ARROW_SCALE, MetadataRecord, TrialLog};

@@ -23,6 +23,13 @@ use crate::pose::Pose;
 use crate::scene::SceneEntity;
 use crate::sim_time::SimTime;
 
+/// A named MCAP metadata record: string keys and values.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct MetadataRecord {
+    pub name: String,
+    pub entries: BTreeMap<String, String>,
+}
+
 /// The file under the SDK's MCAP writer.
 type LogFile = IoLatch<BufWriter<File>>;
 
@@ -77,7 +84,32 @@ impl TrialLog {
     /// The parent directory must exist. Metadata keys must be unique; an empty list writes no
     /// record (the SDK skips empty metadata).
     pub fn create(path: impl AsRef<Path>, metadata: &[(String, String)]) -> Result<Self, LogError> {
+        Self::create_with_records(path, metadata, &[])
+    }
+
+    /// [`create`](Self::create), and after the `"trial"` record, `records` (a command's
+    /// [`metadata_names::RUN`] record, ...) in their order. Their names must differ from the
+    /// `"trial"` and `"result"` records' and from each other.
+    pub fn create_with_records(
+        path: impl AsRef<Path>,
+        metadata: &[(String, String)],
+        records: &[MetadataRecord],
+    ) -> Result<Self, LogError> {
         let path = path.as_ref().to_path_buf();
+        for (i, record) in records.iter().enumerate() {
+            let reserved = [metadata_names::TRIAL, metadata_names::RESULT];
+            if reserved.contains(&record.name.as_str())
+                || records[..i].iter().any(|r| r.name == record.name)
+            {
+                return Err(LogError::InvalidInput {
+                    path,
+                    reason: format!(
+                        "metadata record {:?} is repeated or one of {reserved:?}",
+                        record.name
+                    ),
+                });
+            }
+        }
         let mut trial = BTreeMap::new();
         for (key, value) in metadata {
             if trial.insert(key.clone(), value.clone()).is_some() {
@@ -108,6 +140,11 @@ impl TrialLog {
         writer
             .write_metadata(metadata_names::TRIAL, trial)
             .map_err(sdk)?;
+        for record in records {
+            writer
+                .write_metadata(&record.name, record.entries.clone())
+                .map_err(sdk)?;
+        }
 
         // Channel and schema records are written lazily with a channel's first message, so
         // channels a trial never uses do not appear in its file.

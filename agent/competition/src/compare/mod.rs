@@ -412,6 +412,7 @@ fn play_one(
         log,
         closed_hand,
         closing_sweep: None,
+        metadata: Vec::new(),
     })
 }
 

@@ -44,6 +44,7 @@ use crate::scene::{SceneInstance, Task, overlap};
 use crate::score::{FinalState, score};
 use crate::trial::Approach;
 use crate::world_setup::{WorldContents, build_world};
+use trial_log::MetadataRecord;
 
 /// What `agent compete` and `agent compare` say when `--push-leftovers` is given for scenes
 /// without a shelf, where it does nothing.
@@ -100,6 +101,8 @@ pub struct RunSetup<'a> {
     /// Where the hand's shapes pass while it closes in free air ([`ClosingSweep::measure`]),
     /// for the guarded approach; `None`: the open hand only.
     pub closing_sweep: Option<ClosingSweep>,
+    /// Metadata records for the log after its `trial` record (the command's `run` record).
+    pub metadata: Vec<MetadataRecord>,
 }
 
 /// Plays one run of a scene.
@@ -114,6 +117,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
         log,
         closed_hand,
         closing_sweep,
+        metadata,
     } = setup;
     let started = Instant::now();
     let model = HandModel::from_description_with(emulator.description(), rolling)?;
@@ -191,7 +195,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
                     serde_json::to_string(&params).expect("serialisable"),
                 ),
             ];
-            let mut r = Recorder::create(path, &meta)?;
+            let mut r = Recorder::create(path, &meta, &metadata)?;
             let models: Vec<&ObjectModel> = scene.objects.iter().map(|o| &o.model).collect();
             r.scene(&sim, &models)?;
             Some(r)

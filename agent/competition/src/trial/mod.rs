@@ -34,6 +34,7 @@ use grasp_sim::hand::model::{HandModel, RollingJoints};
 use grasp_sim::hand::runtime::HandRuntime;
 use grasp_sim::simulation::{SimFault, Simulation};
 use grasp_sim::world::SimConfig;
+use trial_log::MetadataRecord;
 
 use crate::world_setup::{WorldContents, build_world};
 
@@ -215,8 +216,8 @@ pub struct TrialSetup {
     pub log: Option<PathBuf>,
     /// Write a drawing of the grasp (at the end of closing) to this SVG file.
     pub sketch: Option<PathBuf>,
-    /// Extra key/value pairs for the log's metadata (versions, configuration).
-    pub metadata: Vec<(String, String)>,
+    /// Metadata records for the log after its `trial` record (the command's `run` record).
+    pub metadata: Vec<MetadataRecord>,
 }
 
 /// Where the object's model frame goes: centred on the world z axis, resting on the ground
@@ -310,7 +311,7 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
 
     let mut recorder = match &log {
         Some(path) => {
-            let mut meta = vec![
+            let meta = vec![
                 ("hand".to_string(), hand_name.clone()),
                 (
                     "object".to_string(),
@@ -339,13 +340,17 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
                 (
                     "sim_config".to_string(),
                     format!(
-                        "substep {} s, control step {} s, solver iterations {}",
-                        sim_config.substep, sim_config.control_step, sim_config.solver_iterations
+                        "substep {} s, control step {} s, solver iterations {}, contact frequency {} Hz, length unit {} m, gravity {} m/s²",
+                        sim_config.substep,
+                        sim_config.control_step,
+                        sim_config.solver_iterations,
+                        sim_config.contact_frequency,
+                        sim_config.length_unit,
+                        sim_config.gravity
                     ),
                 ),
             ];
-            meta.extend(metadata);
-            let mut r = Recorder::create(path, &meta)?;
+            let mut r = Recorder::create(path, &meta, &metadata)?;
             let objects: Vec<&ObjectModel> = object.iter().collect();
             r.scene(&sim, &objects)?;
             r.control_step(&sim)?;
