@@ -113,11 +113,22 @@ pub struct JointSpec {
     pub damping: f64,
     /// Reflected rotor inertia added to the joint, kg·m²; stabilises gram-scale links.
     pub armature: f64,
+    /// The largest torque (N·m; force, N, for a prismatic joint) that the joint's own law can
+    /// hold against a contact in a quasi-static grasp, in either direction: for an
+    /// underactuated joint `Σ_a |R_aj| f_max,a` plus its spring's largest torque over the
+    /// joint's range, for a direct joint its servo's. `None`: not stated (unbounded, or a
+    /// hand built before hands stated it); the host then does not bound contact forces by it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_max: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ActuatorSpec {
     pub name: String,
+    /// The motor's stall force, in the units of the transmission (N·m per unit of `R`), as
+    /// `tendon_force` is reported; `None`: no stall force (or not stated).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tendon_force_max: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -181,6 +192,14 @@ impl HandDescription {
                     j.name, j.armature
                 ));
             }
+            if let Some(t) = j.torque_max
+                && !(t.is_finite() && t >= 0.0)
+            {
+                return Err(format!(
+                    "joint '{}' has invalid torque_max {t}: must be finite and at least 0",
+                    j.name
+                ));
+            }
             match &j.role {
                 JointRole::Matched {
                     partner,
@@ -221,6 +240,16 @@ impl HandDescription {
                     ));
                 }
                 _ => {}
+            }
+        }
+        for a in &self.actuators {
+            if let Some(f) = a.tendon_force_max
+                && !(f.is_finite() && f >= 0.0)
+            {
+                return Err(format!(
+                    "actuator '{}' has invalid tendon_force_max {f}: must be finite and at least 0",
+                    a.name
+                ));
             }
         }
         if !(self.friction.is_finite() && self.friction >= 0.0) {

@@ -76,6 +76,19 @@ impl SynergyHooks for ReflexHooks {
         true
     }
 
+    /// The flexure entry's largest value over the flexure's range
+    /// ([`crate::model::DISTAL_LIMITS`]), sampled every milliradian.
+    fn transmission_bound(&self, r: &mut DMatrix<f64>) {
+        let (lower, upper) = crate::model::DISTAL_LIMITS;
+        let samples = ((upper - lower) / 1e-3).ceil() as usize;
+        let largest = (0..=samples)
+            .map(|i| distal_ratio(lower + (upper - lower) * i as f64 / samples as f64).abs())
+            .fold(0.0, f64::max);
+        for &(row, column) in &self.tendons {
+            r[(row, column)] = r[(row, column)].abs().max(largest);
+        }
+    }
+
     /// Commands `[finger_1, finger_2, finger_3, preshape]`: finger `c` (0 open, 1 closed) gives
     /// the wire reference `c − 0.1`; preshape `p` (0 power, 1 pinch) turns the swivels to
     /// `±π/2 p`.

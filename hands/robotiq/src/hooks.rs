@@ -132,6 +132,14 @@ impl SynergyHooks for RobotiqHooks {
         true
     }
 
+    /// The distal entry reaches [`linkage::DISTAL_CURL_RATIO`] (the curl weight is at most 1).
+    fn transmission_bound(&self, r: &mut DMatrix<f64>) {
+        for f in &self.fingers {
+            let distal = f.columns[2];
+            r[(f.row, distal)] = r[(f.row, distal)].abs().max(linkage::DISTAL_CURL_RATIO);
+        }
+    }
+
     /// Commands `[finger_a, finger_b, finger_c, scissor]`: each finger command (0 open,
     /// 1 closed: the position request g / 255) is its motor's reference, except in scissor
     /// mode, where the fingers stay open; the scissor joints take the mode's spread, or the

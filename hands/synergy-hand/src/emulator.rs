@@ -42,6 +42,14 @@ pub trait SynergyHooks: Send + 'static {
     fn adjust_output(&mut self, input: &SubstepIn<'_>, output: &mut SubstepOut<'_>) {
         let _ = (input, output);
     }
+
+    /// The largest magnitude of each entry of a configuration-dependent `R` over the joints'
+    /// ranges, written into `r` (which holds the constant R's): what bounds the torque a
+    /// tendon can put on a joint, which the host compares contact forces with
+    /// (`JointSpec::torque_max`). Default: the constant R.
+    fn transmission_bound(&self, r: &mut DMatrix<f64>) {
+        let _ = r;
+    }
 }
 
 /// The plain model: constant R, commands straight to the actuators.
@@ -96,11 +104,25 @@ impl SynergyHand<NoHooks> {
 }
 
 impl<H: SynergyHooks> SynergyHand<H> {
-    pub fn with_hooks(model: SynergyHandModel, hooks: H) -> Result<Self, HandError> {
+    /// The emulator of `model` with `hooks`; the description states the hand's stall forces
+    /// and joint torque limits (`crate::holding`).
+    pub fn with_hooks(mut model: SynergyHandModel, hooks: H) -> Result<Self, HandError> {
         let synergy = SynergyModel::new(model.synergy.clone()).map_err(|e| HandError::Synergy {
             file: model.description.urdf_source.clone(),
             reason: e.to_string(),
         })?;
+        // The R the emulator uses (rows normalised if asked for).
+        let mut r_bound = synergy.r().clone();
+        hooks.transmission_bound(&mut r_bound);
+        let direct: Vec<usize> = model.direct.iter().map(|&(j, _, _)| j).collect();
+        crate::holding::state_strength(
+            &mut model.description,
+            &model.synergy,
+            &r_bound,
+            &model.limits,
+            (&model.underactuated, &direct),
+            model.direct_kp,
+        );
         let description = &model.description;
         let mut matched = Vec::new();
         let mut synergy_joints = Vec::new();

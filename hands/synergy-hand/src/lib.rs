@@ -20,6 +20,7 @@
 
 mod definition;
 mod emulator;
+mod holding;
 mod model;
 mod params;
 pub mod sidecar;

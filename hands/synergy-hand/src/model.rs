@@ -40,6 +40,9 @@ pub struct SynergyHandModel {
     pub underactuated: Vec<usize>,
     /// Joint index of every directly actuated joint, with its limits.
     pub direct: Vec<(usize, f64, f64)>,
+    /// The limits of every description joint, in the description's order (URDF; infinite for
+    /// a continuous joint).
+    pub limits: Vec<(f64, f64)>,
 }
 
 impl SynergyHandModel {
@@ -127,6 +130,7 @@ impl SynergyHandModel {
         let mut joints = Vec::new();
         let mut next_synergy_actuator = 0;
         let mut direct = Vec::new();
+        let mut limits = Vec::new();
         for j in hand
             .joints
             .iter()
@@ -188,11 +192,14 @@ impl SynergyHandModel {
                 .damping_override
                 .or(j.damping)
                 .unwrap_or(params.default_damping);
+            limits.push((j.lower, j.upper));
             joints.push(JointSpec {
                 name: j.name.clone(),
                 role,
                 damping,
                 armature: params.armature,
+                // Stated by the emulator, which knows the transmission's range (`holding`).
+                torque_max: None,
             });
         }
         let underactuated = u_names
@@ -206,7 +213,10 @@ impl SynergyHandModel {
             .collect();
         let actuators: Vec<ActuatorSpec> = actuator_names
             .into_iter()
-            .map(|name| ActuatorSpec { name })
+            .map(|name| ActuatorSpec {
+                name,
+                tendon_force_max: None,
+            })
             .collect();
         let commands = identity.commands.unwrap_or_else(|| {
             actuators
@@ -279,6 +289,7 @@ impl SynergyHandModel {
             direct_kd: params.direct_kd,
             underactuated,
             direct,
+            limits,
         })
     }
 }
