@@ -136,7 +136,28 @@ pub fn print_report(report: &TrialReport, json: bool) {
             .map(|f| format!("{f:.3}"))
             .collect::<Vec<_>>()
     );
+    if let Some(line) = force_line(&report.forces) {
+        out!("  {line}");
+    }
     if let Some(log) = &report.log {
         out!("  log {}", log.display());
     }
+}
+
+/// The trial's worst contact force against its quasi-static bound, flagged when unphysical.
+fn force_line(forces: &competition::trial::ForceReport) -> Option<String> {
+    let w = forces.worst.as_ref()?;
+    let flag = if forces.unphysical {
+        format!(
+            "UNPHYSICAL: more than {} times what the actuators can hold",
+            competition::trial::UNPHYSICAL_FORCE_RATIO
+        )
+    } else {
+        "within what the actuators can hold".to_string()
+    };
+    Some(format!(
+        "worst contact force {:.1} N on {} at t = {:.2} s, {:.2} times its quasi-static bound \
+         {:.1} N: {flag}",
+        w.force_n, w.link, w.time_s, w.ratio, w.bound_n
+    ))
 }

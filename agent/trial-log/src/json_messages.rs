@@ -110,12 +110,62 @@ pub(crate) fn contact_wrenches_schema() -> Value {
     })
 }
 
-/// Schema of the trial result: any JSON object; its fields are the harness's business.
+/// Schema of the trial result: any JSON object; its fields are the harness's business. The
+/// force check a trial reports is described (and required of no result).
 pub(crate) fn trial_result_schema() -> Value {
+    let newtons = |what: &str| json!({ "type": ["number", "null"], "description": what });
     json!({
         "title": schema_names::TRIAL_RESULT,
         "description": "Outcome of the trial",
         "type": "object",
+        "properties": {
+            "forces": {
+                "type": "object",
+                "description": "peak contact force per hand link against its quasi-static bound from the actuators, and the actuators' effort",
+                "properties": {
+                    "links": {
+                        "type": "object",
+                        "additionalProperties": {
+                            "type": "object",
+                            "properties": {
+                                "peak_n": newtons("largest contact force on the link, N"),
+                                "bound_n": newtons("quasi-static bound at the peak's contact point, N"),
+                                "ratio": newtons("largest force-to-bound ratio"),
+                            },
+                        },
+                    },
+                    "palm": {
+                        "type": "object",
+                        "additionalProperties": newtons("peak contact force on a link fixed to the wrist, N"),
+                    },
+                    "actuators": {
+                        "type": "array",
+                        "items": {
+                            "type": "object",
+                            "properties": {
+                                "name": { "type": "string" },
+                                "peak_tendon_force": newtons("largest tendon force, emulator units"),
+                                "tendon_force_max": newtons("stall force, emulator units"),
+                            },
+                        },
+                    },
+                    "unphysical": {
+                        "type": "boolean",
+                        "description": "some link's force exceeded 3 times its bound",
+                    },
+                    "worst": {
+                        "type": ["object", "null"],
+                        "properties": {
+                            "link": { "type": "string" },
+                            "force_n": newtons("contact force, N"),
+                            "bound_n": newtons("bound, N"),
+                            "ratio": newtons("force over bound"),
+                            "time_s": newtons("simulated time, s"),
+                        },
+                    },
+                },
+            },
+        },
     })
 }
 

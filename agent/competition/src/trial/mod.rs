@@ -39,6 +39,7 @@ use crate::world_setup::{WorldContents, build_world};
 
 mod approach;
 mod fit;
+mod forces;
 mod outcome;
 mod phases;
 mod trace;
@@ -48,6 +49,10 @@ pub use approach::{
 };
 pub(crate) use approach::{GuardedMover, guarded_move};
 pub use fit::{Fit, check_fit};
+pub use forces::{
+    ActuatorEffort, ForceReport, LinkForce, UNPHYSICAL_FORCE_RATIO, WorstForce, joint_force_bound,
+    joint_holding,
+};
 pub use outcome::{GraspOutcome, OutcomeEvidence, PUSHED_AWAY_SHIFT};
 use phases::{PhaseError, PhaseRecord, run_phases};
 pub use trace::TrialTrace;
@@ -196,6 +201,9 @@ pub struct TrialReport {
     pub close_time_s: f64,
     /// What the object and the hand did in each phase, to tell failures apart.
     pub trace: TrialTrace,
+    /// The peak contact force on each hand link against its quasi-static bound from the
+    /// actuators, and the actuators' effort, over the whole trial.
+    pub forces: ForceReport,
     pub log: Option<PathBuf>,
 }
 
@@ -354,7 +362,12 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
         None => None,
     };
 
-    let mut record = PhaseRecord::default();
+    let mut record = PhaseRecord {
+        forces: Some(forces::ForceMeter::new(
+            &sim.hand.as_ref().expect("hand").model,
+        )),
+        ..PhaseRecord::default()
+    };
     record.trace.fit_back_off = back_off;
     let fits = matches!(fit, Fit::Fits { .. });
     // A hand that does not fit makes no approach.
@@ -462,6 +475,9 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
         closure: params.closure,
         close_time_s: record.close_time,
         trace: record.trace,
+        forces: (record.forces.as_ref())
+            .map(|m| m.report(&hand.model))
+            .unwrap_or_default(),
         log: None,
     };
     let report = match recorder {

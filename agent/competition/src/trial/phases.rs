@@ -8,6 +8,7 @@ use crate::error::{CompetitionError, Result};
 use crate::hand_shapes::ClosingSweep;
 use crate::motion::min_jerk;
 use crate::recorder::Recorder;
+use crate::trial::forces::ForceMeter;
 use crate::trial::trace::{TrialTrace, links_touching, scenery_force};
 use crate::trial::{Approach, GuardedMover, TrialParams, guarded_move};
 
@@ -20,6 +21,8 @@ pub(crate) struct PhaseRecord {
     pub(crate) close_time: f64,
     /// The drawing of the grasp at the end of closing, when one was asked for.
     pub(crate) sketch: Option<String>,
+    /// Contact forces and actuator effort, sampled every control step.
+    pub(crate) forces: Option<ForceMeter>,
 }
 
 pub(crate) enum PhaseError {
@@ -43,6 +46,7 @@ impl From<CompetitionError> for PhaseError {
 struct TrialMover<'a> {
     sim: &'a mut Simulation,
     recorder: &'a mut Option<Recorder>,
+    forces: &'a mut Option<ForceMeter>,
 }
 
 impl GuardedMover for TrialMover<'_> {
@@ -55,15 +59,21 @@ impl GuardedMover for TrialMover<'_> {
         until: f64,
         path: &dyn Fn(f64) -> Isometry3<f64>,
     ) -> std::result::Result<(), SimFault> {
-        self.sim.run_until(until, path, &mut logging(self.recorder))
+        self.sim
+            .run_until(until, path, &mut every_step(self.recorder, self.forces))
     }
 }
 
-/// Logs every control step; an error writing the log stops the simulation.
-fn logging(
-    recorder: &mut Option<Recorder>,
-) -> impl FnMut(&mut Simulation) -> std::result::Result<(), SimFault> + '_ {
+/// Logs every control step and samples its forces; an error writing the log stops the
+/// simulation.
+fn every_step<'a>(
+    recorder: &'a mut Option<Recorder>,
+    forces: &'a mut Option<ForceMeter>,
+) -> impl FnMut(&mut Simulation) -> std::result::Result<(), SimFault> + 'a {
     move |sim| {
+        if let Some(meter) = forces.as_mut() {
+            meter.sample(sim);
+        }
         if let Some(r) = recorder.as_mut() {
             r.control_step(sim).map_err(|e| SimFault::Unstable {
                 time: sim.world.time(),
@@ -100,7 +110,7 @@ pub(crate) fn run_phases(
     sim.run_until(
         params.settle_time,
         &move |_t| start_wrist,
-        &mut logging(recorder),
+        &mut every_step(recorder, &mut record.forces),
     )?;
     if !sim.world.objects.is_empty() {
         record.rest_com = Some(sim.world.object_com(0));
@@ -114,7 +124,12 @@ pub(crate) fn run_phases(
             "approach",
             "guarded, along the grasp frame's z",
         )?;
-        let (stop, travel) = guarded_move(&mut TrialMover { sim, recorder }, sweep, support)?;
+        let mut mover = TrialMover {
+            sim,
+            recorder,
+            forces: &mut record.forces,
+        };
+        let (stop, travel) = guarded_move(&mut mover, sweep, support)?;
         record.trace.approach_stop = Some(stop);
         record.trace.approach_travel = travel;
     }
@@ -142,7 +157,11 @@ pub(crate) fn run_phases(
             break;
         }
         let step_end = sim.world.time() + sim.world.config.control_step;
-        sim.run_until(step_end, &hold_still, &mut logging(recorder))?;
+        sim.run_until(
+            step_end,
+            &hold_still,
+            &mut every_step(recorder, &mut record.forces),
+        )?;
         at_rest_for = settling.update(sim.hand.as_ref().expect("hand"), sim.world.time());
     }
     record.close_time = sim.world.time() - close_start;
@@ -182,24 +201,25 @@ pub(crate) fn run_phases(
     // The object's rise beyond the wrist's from where closing left it (closing fingers may
     // draw an object up against the palm), tracked every control step of lift and hold.
     let closed_com = (!sim.world.objects.is_empty()).then(|| sim.world.object_com(0).z);
-    let tracking =
-        |recorder: &mut Option<Recorder>, trace: &mut TrialTrace, sim: &mut Simulation| {
-            logging(recorder)(sim)?;
-            if let Some(z0) = closed_com {
-                let wrist_rise = height * min_jerk((sim.world.time() - lift_start) / duration);
-                trace.track_lift(sim.world.object_com(0).z - z0, wrist_rise);
-            }
-            Ok(())
-        };
+    let tracking = |recorder: &mut Option<Recorder>,
+                    (trace, forces): (&mut TrialTrace, &mut Option<ForceMeter>),
+                    sim: &mut Simulation| {
+        every_step(recorder, forces)(sim)?;
+        if let Some(z0) = closed_com {
+            let wrist_rise = height * min_jerk((sim.world.time() - lift_start) / duration);
+            trace.track_lift(sim.world.object_com(0).z - z0, wrist_rise);
+        }
+        Ok(())
+    };
     sim.run_until(lift_start + duration, &lifted, &mut |sim| {
-        tracking(recorder, &mut record.trace, sim)
+        tracking(recorder, (&mut record.trace, &mut record.forces), sim)
     })?;
 
     // 4. Hold.
     let hold_start = sim.world.time();
     event(recorder, hold_start, "hold", "wrist still")?;
     sim.run_until(hold_start + params.hold_time, &lifted, &mut |sim| {
-        tracking(recorder, &mut record.trace, sim)
+        tracking(recorder, (&mut record.trace, &mut record.forces), sim)
     })?;
     record.trace.links_touching_end = links_touching(sim);
     let t = sim.world.time();
