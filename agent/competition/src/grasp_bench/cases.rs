@@ -14,7 +14,7 @@ use crate::scene::{ObjectSource, object_set_in_dir};
 /// The version of the case set: the objects' order and masses, the hands' defaults, the trial
 /// procedure and seed, the class and size rules. It changes whenever any of them does, so that
 /// two tables with the same version are comparable.
-pub const CASE_SET_VERSION: &str = "grasp-bench-3";
+pub const CASE_SET_VERSION: &str = "grasp-bench-4";
 
 /// The built-in objects of the case set, in case order.
 pub const BUILTIN_OBJECTS: [&str; 6] = ["box", "cylinder", "sphere", "mug", "bottle", "ball"];

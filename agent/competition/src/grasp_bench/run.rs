@@ -23,6 +23,7 @@ pub struct CaseResult {
     pub hand_sized: bool,
     pub mass: MassChoice,
     pub mass_kg: f64,
+    /// The trial lifted the object with physical contact forces.
     pub success: bool,
     /// The trial's outcome; `None` when it ended in an error.
     pub outcome: Option<GraspOutcome>,
@@ -33,17 +34,24 @@ pub struct CaseResult {
     pub failure: Option<String>,
     /// The trial ended in an error instead of a result.
     pub error: bool,
+    /// The trial's contact forces exceeded the quasi-static bound from the hand's actuators
+    /// by more than [`crate::trial::UNPHYSICAL_FORCE_RATIO`] on some link.
+    pub unphysical_force: bool,
+    /// The trial's largest ratio of a link's contact force to its bound, if any bounded link
+    /// was touched.
+    pub force_ratio: Option<f64>,
     pub sim_time_s: f64,
 }
 
 /// The failure kinds a case can end in: key (JSON) and label (tables), in column order.
-pub const FAILURE_KINDS: [(&str, &str); 7] = [
+pub const FAILURE_KINDS: [(&str, &str); 8] = [
     ("never_touched", "never touched"),
     ("pushed_away", "pushed away"),
     ("slipped_during_lift", "slipped during lift"),
     ("squeezed_out", "squeezed out"),
     ("does_not_fit", "does not fit"),
     ("unstable", "unstable"),
+    ("unphysical_force", "unphysical force"),
     ("error", "error"),
 ];
 
@@ -59,7 +67,9 @@ impl CaseResult {
             Some(GraspOutcome::SqueezedOut) => Some("squeezed_out"),
             Some(GraspOutcome::DoesNotFit) => Some("does_not_fit"),
             Some(GraspOutcome::Unstable) => Some("unstable"),
-            // A trial with an object is never `no_object`; a failed `lifted` cannot be.
+            // Lifted, but by more force than the actuators can make.
+            Some(GraspOutcome::Lifted) if self.unphysical_force => Some("unphysical_force"),
+            // A trial with an object is never `no_object`.
             Some(GraspOutcome::Lifted | GraspOutcome::NoObject) => Some("error"),
         }
     }
@@ -137,11 +147,15 @@ pub fn run_case(
         unstable: false,
         failure: None,
         error: false,
+        unphysical_force: false,
+        force_ratio: None,
         sim_time_s: 0.0,
     };
     match report {
         Ok(r) => CaseResult {
-            success: r.success,
+            success: r.success && !r.forces.unphysical,
+            unphysical_force: r.forces.unphysical,
+            force_ratio: r.forces.worst.as_ref().map(|w| w.ratio),
             outcome: Some(r.outcome),
             object_dz: r.object_dz,
             unstable: r.unstable,
