@@ -514,6 +514,9 @@ fn the_public_2f85_lifts_the_built_in_objects_with_only_its_sidecar() {
         assert_eq!(r["success"], true, "{object}: {r}");
         let dz = r["object_dz"].as_f64().unwrap();
         assert!((0.15..0.22).contains(&dz), "{object} rose {dz} m");
+        // Its contacts stay within twice what its actuator can hold (the trial's force check).
+        let ratio = r["forces"]["worst"]["ratio"].as_f64().unwrap();
+        assert!(ratio <= 2.0, "{object}: {}", r["forces"]["worst"]);
         // The file's undeclared drake: elements are read, and named once.
         let stderr = String::from_utf8_lossy(&o.stderr);
         let named: Vec<&str> = stderr

@@ -78,5 +78,7 @@ fn lift_trials_of_the_built_in_objects_succeed() {
             "{object}: rose {}",
             report.object_dz
         );
+        // The contacts carry no more than the actuators can hold (the trial's force check).
+        assert!(!report.forces.unphysical, "{object}: {:?}", report.forces);
     }
 }

@@ -74,5 +74,11 @@ fn lift_trials_succeed_in_the_grasp_modes() {
         );
         assert!(report.success, "{mode} {name}: {:?}", report.failure);
         assert!(!report.unstable);
+        // The contacts carry no more than the actuators can hold (the trial's force check).
+        assert!(
+            !report.forces.unphysical,
+            "{mode} {name}: {:?}",
+            report.forces
+        );
     }
 }
