@@ -3,25 +3,31 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use test_support::assert_clean_error;
+use test_support::{assert_clean_error, stdout_json as json};
 
 fn agent(args: &[&str]) -> Output {
     test_support::run_agent(env!("CARGO_BIN_EXE_agent"), args)
 }
 
-fn json(o: &Output) -> serde_json::Value {
-    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
-        panic!(
-            "not JSON ({e}): {} / {}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        )
-    })
+/// `agent trial` with `args`.
+fn trial(args: &[&str]) -> Output {
+    agent(&[&["trial"], args].concat())
+}
+
+/// `agent trial --hand softhand --object box` with `extra` flags.
+fn softhand_box(extra: &[&str]) -> Output {
+    test_support::softhand_box_trial(env!("CARGO_BIN_EXE_agent"), extra)
+}
+
+/// `agent trial` of a URDF-only hand: `urdf` with its `sidecar`, and `extra` flags.
+fn urdf_hand_trial(urdf: &Path, sidecar: &Path, extra: &[&str]) -> Output {
+    let (urdf, sidecar) = (urdf.to_str().unwrap(), sidecar.to_str().unwrap());
+    trial(&[&["--hand-urdf", urdf, "--hand-sidecar", sidecar], extra].concat())
 }
 
 #[test]
 fn softhand_lifts_the_built_in_box() {
-    let o = agent(&["trial", "--hand", "softhand", "--object", "box", "--json"]);
+    let o = softhand_box(&["--json"]);
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -52,16 +58,7 @@ fn softhand_lifts_the_built_in_box() {
 
 #[test]
 fn a_pose_far_from_the_object_fails() {
-    let o = agent(&[
-        "trial",
-        "--hand",
-        "softhand",
-        "--object",
-        "box",
-        "--pose",
-        "0.4,0.4,0.3,3.14159,0,0",
-        "--json",
-    ]);
+    let o = softhand_box(&["--pose", "0.4,0.4,0.3,3.14159,0,0", "--json"]);
     assert_eq!(o.status.code(), Some(3), "a failed grasp exits with 3");
     let r = json(&o);
     assert_eq!(r["success"], false);
@@ -74,15 +71,8 @@ fn a_pose_far_from_the_object_fails() {
 fn svg_draws_the_grasp_at_the_end_of_closing() {
     let dir = test_support::scratch_dir("trial_svg");
     let path = dir.join("grasp.svg");
-    let o = agent(&[
-        "trial",
-        "--hand",
-        "reflex",
-        "--object",
-        "box",
-        "--svg",
-        path.to_str().unwrap(),
-    ]);
+    let svg = path.to_str().unwrap();
+    let o = trial(&["--hand", "reflex", "--object", "box", "--svg", svg]);
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -98,8 +88,7 @@ fn svg_draws_the_grasp_at_the_end_of_closing() {
 
 #[test]
 fn free_closing_in_the_air_reaches_the_closed_form_posture() {
-    let o = agent(&[
-        "trial",
+    let r = json(&trial(&[
         "--hand",
         "softhand",
         "--object",
@@ -107,8 +96,7 @@ fn free_closing_in_the_air_reaches_the_closed_form_posture() {
         "--command",
         "0.5",
         "--json",
-    ]);
-    let r = json(&o);
+    ]));
     assert_eq!(r["success"], false, "nothing to lift");
     // k_s = 9, half command: flexion joints at 9 * 0.5 / 15.930001 rad.
     let expected = 9.0 * 0.5 / 15.930001;
@@ -128,11 +116,11 @@ fn free_closing_in_the_air_reaches_the_closed_form_posture() {
 #[test]
 fn free_closing_in_the_air_has_no_ground_for_sweeping_fingertips_to_close_on() {
     let close = |pose: Option<&str>| {
-        let mut args = vec!["trial", "--hand", "robotiq", "--object", "none", "--json"];
+        let mut args = vec!["--hand", "robotiq", "--object", "none", "--json"];
         if let Some(p) = pose {
             args.extend(["--pose", p]);
         }
-        json(&agent(&args))["joint_positions"].clone()
+        json(&trial(&args))["joint_positions"].clone()
     };
     let from_default = close(None);
     assert_eq!(from_default, close(Some("0,0,2,3.141592653589793,0,0")));
@@ -157,20 +145,15 @@ fn the_public_competition_softhand_model_loads_closes_and_lifts_the_box() {
         return;
     };
     let urdf = data.public_softhand_urdf();
+    let urdf = urdf.to_str().unwrap();
     for rolling in ["merged", "exact"] {
-        let o = agent(&[
-            "trial",
-            "--hand",
-            "softhand",
+        let r = json(&softhand_box(&[
             "--hand-urdf",
-            urdf.to_str().unwrap(),
-            "--object",
-            "box",
+            urdf,
             "--rolling-joints",
             rolling,
             "--json",
-        ]);
-        let r = json(&o);
+        ]));
         assert_eq!(r["success"], true, "{rolling}: {r}");
     }
 }
@@ -180,32 +163,19 @@ fn dataset_objects_load() {
     let Some(data) = test_support::test_data() else {
         return;
     };
-    let mug = data.file("objects/ycb-elpis/ycb/mug.urdf");
-    let o = agent(&[
-        "trial",
-        "--hand",
-        "softhand",
-        "--object",
-        mug.to_str().unwrap(),
-        "--json",
-    ]);
-    let r = json(&o);
+    let softhand = |object: &Path, extra: &[&str]| {
+        let object = object.to_str().unwrap();
+        json(&trial(
+            &[&["--hand", "softhand", "--object", object, "--json"], extra].concat(),
+        ))
+    };
+    let r = softhand(&data.file("objects/ycb-elpis/ycb/mug.urdf"), &[]);
     assert_eq!(r["object"], "mug");
     assert_eq!(r["unstable"], false, "{r}");
     let apc = data.file(
         "objects/apc2015-openrave/amazon_picking_challenge_models/crayola_64_ct/meshes/poisson.stl",
     );
-    let o = agent(&[
-        "trial",
-        "--hand",
-        "softhand",
-        "--object",
-        apc.to_str().unwrap(),
-        "--mass",
-        "0.3",
-        "--json",
-    ]);
-    assert_eq!(json(&o)["unstable"], false);
+    assert_eq!(softhand(&apc, &["--mass", "0.3"])["unstable"], false);
 }
 
 /// A closed tetrahedron of 5 cm edges along the axes, wound outward.
@@ -245,21 +215,16 @@ endsolid tetrahedron
 #[test]
 fn bad_input_gives_one_clear_error_line() {
     let dir = test_support::scratch_dir("cli-bad-input");
-    let softhand = |extra: &[&str]| {
-        let mut args = vec!["trial", "--hand", "softhand", "--object", "box"];
-        args.extend_from_slice(extra);
-        agent(&args)
-    };
     let missing = dir.join("missing.urdf");
     assert_clean_error(
-        &softhand(&["--hand-urdf", missing.to_str().unwrap()]),
+        &softhand_box(&["--hand-urdf", missing.to_str().unwrap()]),
         &["missing.urdf", "does not exist"],
     );
 
     let malformed = dir.join("malformed.urdf");
     std::fs::write(&malformed, "<robot name='x'><link name='a'></robot>").unwrap();
     assert_clean_error(
-        &softhand(&["--hand-urdf", malformed.to_str().unwrap()]),
+        &softhand_box(&["--hand-urdf", malformed.to_str().unwrap()]),
         &["malformed.urdf", "malformed XML"],
     );
 
@@ -270,56 +235,37 @@ fn bad_input_gives_one_clear_error_line() {
     )
     .unwrap();
     assert_clean_error(
-        &softhand(&["--hand-urdf", plain.to_str().unwrap()]),
+        &softhand_box(&["--hand-urdf", plain.to_str().unwrap()]),
         &["plain.urdf", "AdaptiveSynergyTransmission"],
     );
 
     assert_clean_error(
-        &softhand(&["--pose", "0,0,NaN,0,0,0"]),
+        &softhand_box(&["--pose", "0,0,NaN,0,0,0"]),
         &["--pose", "finite"],
     );
-    assert_clean_error(&softhand(&["--pose", "0,0,0.1"]), &["--pose", "6"]);
-    assert_clean_error(&softhand(&["--command", "1.5"]), &["closure"]);
-    assert_clean_error(
-        &agent(&["trial", "--hand", "softhand", "--object", "teapot"]),
-        &["teapot", "box"],
-    );
+    assert_clean_error(&softhand_box(&["--pose", "0,0,0.1"]), &["--pose", "6"]);
+    assert_clean_error(&softhand_box(&["--command", "1.5"]), &["closure"]);
+    let softhand_holding = |object: &str, extra: &[&str]| {
+        trial(&[&["--hand", "softhand", "--object", object], extra].concat())
+    };
+    assert_clean_error(&softhand_holding("teapot", &[]), &["teapot", "box"]);
     // A mesh object needs a positive mass.
     let mesh = dir.join("tetrahedron.stl");
     std::fs::write(&mesh, TETRAHEDRON_STL).unwrap();
-    assert_clean_error(
-        &agent(&[
-            "trial",
-            "--hand",
-            "softhand",
-            "--object",
-            mesh.to_str().unwrap(),
-        ]),
-        &["--mass"],
-    );
-    assert_clean_error(
-        &agent(&[
-            "trial",
-            "--hand",
-            "softhand",
-            "--object",
-            mesh.to_str().unwrap(),
-            "--mass",
-            "-1",
-        ]),
-        &["--mass"],
-    );
+    let mesh = mesh.to_str().unwrap();
+    assert_clean_error(&softhand_holding(mesh, &[]), &["--mass"]);
+    assert_clean_error(&softhand_holding(mesh, &["--mass", "-1"]), &["--mass"]);
     let no_dir = dir.join("no/such/dir/trial.mcap");
     assert_clean_error(
-        &softhand(&["--log", no_dir.to_str().unwrap()]),
+        &softhand_box(&["--log", no_dir.to_str().unwrap()]),
         &["--log", "does not exist"],
     );
     assert_clean_error(
-        &softhand(&["--hand-params", "{\"sigma_scaling\": \"lots\"}"]),
+        &softhand_box(&["--hand-params", "{\"sigma_scaling\": \"lots\"}"]),
         &["sigma_scaling"],
     );
     assert_clean_error(
-        &softhand(&["--substep", "0.003", "--control-step", "0.01"]),
+        &softhand_box(&["--substep", "0.003", "--control-step", "0.01"]),
         &["whole number"],
     );
 }
@@ -330,11 +276,6 @@ fn bad_input_in_dataset_files_gives_one_clear_error_line() {
         return;
     };
     let dir = test_support::scratch_dir("cli-bad-dataset-input");
-    let softhand = |extra: &[&str]| {
-        let mut args = vec!["trial", "--hand", "softhand", "--object", "box"];
-        args.extend_from_slice(extra);
-        agent(&args)
-    };
     // The public model with one collision mesh renamed to a file that does not exist.
     let public = std::fs::read_to_string(data.public_softhand_urdf()).unwrap();
     let broken = public.replacen(
@@ -345,13 +286,12 @@ fn bad_input_in_dataset_files_gives_one_clear_error_line() {
     let package_root = data.public_softhand_urdf().parent().unwrap().to_path_buf();
     let broken_path = dir.join("soft_hand_missing_mesh.urdf");
     std::fs::write(&broken_path, broken).unwrap();
+    let (urdf, package) = (
+        broken_path.to_str().unwrap(),
+        package_root.to_str().unwrap(),
+    );
     assert_clean_error(
-        &softhand(&[
-            "--hand-urdf",
-            broken_path.to_str().unwrap(),
-            "--package-path",
-            package_root.to_str().unwrap(),
-        ]),
+        &softhand_box(&["--hand-urdf", urdf, "--package-path", package]),
         &["soft_hand_missing_mesh.urdf", "no_such_mesh.stl"],
     );
 }
@@ -368,19 +308,15 @@ fn urdf_only_hands_run_through_the_generic_emulator() {
     );
     let sidecar = root.join("hands/urdf-only/robotiq-3f-gripper_articulated.synergy.toml");
     let package = data.file("hands/robotiq-3f");
-    let o = agent(&[
-        "trial",
-        "--hand-urdf",
-        robotiq.to_str().unwrap(),
-        "--hand-sidecar",
-        sidecar.to_str().unwrap(),
-        "--package-path",
-        package.to_str().unwrap(),
-        "--object",
-        "box",
-        "--json",
-    ]);
-    let r = json(&o);
+    let package = package.to_str().unwrap();
+    let box_report = |urdf: &Path, sidecar: &Path, extra: &[&str]| {
+        json(&urdf_hand_trial(
+            urdf,
+            sidecar,
+            &[extra, &["--object", "box", "--json"]].concat(),
+        ))
+    };
+    let r = box_report(&robotiq, &sidecar, &["--package-path", package]);
     assert_eq!(r["hand"], "robotiq-urdf");
     assert_eq!(r["success"], true, "{r}");
     assert_eq!(r["tendon_force"].as_array().unwrap().len(), 3);
@@ -388,17 +324,7 @@ fn urdf_only_hands_run_through_the_generic_emulator() {
     // the competition's synergy reduction.
     let softhand = data.public_softhand_urdf();
     let sidecar = root.join("hands/urdf-only/soft_hand.synergy.toml");
-    let o = agent(&[
-        "trial",
-        "--hand-urdf",
-        softhand.to_str().unwrap(),
-        "--hand-sidecar",
-        sidecar.to_str().unwrap(),
-        "--object",
-        "box",
-        "--json",
-    ]);
-    let r = json(&o);
+    let r = box_report(&softhand, &sidecar, &[]);
     assert_eq!(r["hand"], "softhand-urdf");
     assert_eq!(r["success"], true, "{r}");
 }
@@ -418,30 +344,14 @@ fn a_broken_sidecar_names_the_file_and_the_element() {
     let robotiq = data.file(
         "hands/robotiq-3f/robotiq_3f_gripper_visualization/cfg/robotiq-3f-gripper_articulated.urdf",
     );
-    let o = agent(&[
-        "trial",
-        "--hand-urdf",
-        robotiq.to_str().unwrap(),
-        "--hand-sidecar",
-        sidecar.to_str().unwrap(),
-        "--object",
-        "box",
-    ]);
+    let o = urdf_hand_trial(&robotiq, &sidecar, &["--object", "box"]);
     assert_clean_error(&o, &["bad.synergy.toml", "no_such_joint"]);
     std::fs::write(
         &sidecar,
         "[joints]\nfinger_1_joint_1 = { role = \"wobbly\" }\n",
     )
     .unwrap();
-    let o = agent(&[
-        "trial",
-        "--hand-urdf",
-        robotiq.to_str().unwrap(),
-        "--hand-sidecar",
-        sidecar.to_str().unwrap(),
-        "--object",
-        "box",
-    ]);
+    let o = urdf_hand_trial(&robotiq, &sidecar, &["--object", "box"]);
     assert_clean_error(&o, &["bad.synergy.toml", "finger_1_joint_1", "wobbly"]);
 }
 
@@ -469,17 +379,10 @@ fn a_trial_that_stops_before_closing_still_writes_its_svg() {
     let dir = test_support::scratch_dir("cli-stopped-svg");
     let svg = dir.join("stopped.svg");
     let urdf = wide_box_urdf(&dir);
-    let o = agent(&[
-        "trial",
-        "--hand",
-        "softhand",
-        "--object",
-        urdf.to_str().unwrap(),
-        "--svg",
-        svg.to_str().unwrap(),
-        "--json",
-    ]);
-    let r = json(&o);
+    let (object, svg_path) = (urdf.to_str().unwrap(), svg.to_str().unwrap());
+    let r = json(&trial(&[
+        "--hand", "softhand", "--object", object, "--svg", svg_path, "--json",
+    ]));
     assert_eq!(r["outcome"], "does_not_fit", "{r}");
     let drawing = std::fs::read_to_string(&svg).unwrap();
     assert!(
@@ -497,16 +400,7 @@ fn the_public_2f85_lifts_the_built_in_objects_with_only_its_sidecar() {
     let urdf = data.file("hands/robotiq-2f85-airo/urdf/robotiq_2f_85.urdf");
     let sidecar = test_support::workspace_root().join("hands/urdf-only/robotiq_2f_85.synergy.toml");
     for object in ["box", "cylinder", "sphere"] {
-        let o = agent(&[
-            "trial",
-            "--hand-urdf",
-            urdf.to_str().unwrap(),
-            "--hand-sidecar",
-            sidecar.to_str().unwrap(),
-            "--object",
-            object,
-            "--json",
-        ]);
+        let o = urdf_hand_trial(&urdf, &sidecar, &["--object", object, "--json"]);
         let r = json(&o);
         assert_eq!(r["success"], true, "{object}: {r}");
         let dz = r["object_dz"].as_f64().unwrap();
@@ -527,7 +421,7 @@ fn a_box_too_wide_for_the_open_hand_does_not_fit_and_says_so() {
     let urdf = wide_box_urdf(&dir);
     let urdf = urdf.to_str().unwrap();
     for hand in ["robotiq", "softhand"] {
-        let o = agent(&["trial", "--hand", hand, "--object", urdf, "--json"]);
+        let o = trial(&["--hand", hand, "--object", urdf, "--json"]);
         assert_eq!(
             o.status.code(),
             Some(3),
@@ -543,7 +437,7 @@ fn a_box_too_wide_for_the_open_hand_does_not_fit_and_says_so() {
                 && failure.contains("mm between the fingers, the object is 400 mm across"),
             "{hand}: {failure}"
         );
-        let o = agent(&["trial", "--hand", hand, "--object", urdf]);
+        let o = trial(&["--hand", hand, "--object", urdf]);
         assert_eq!(o.status.code(), Some(3));
         let text = String::from_utf8_lossy(&o.stdout);
         assert_eq!(text.matches(failure).count(), 1, "{text}");
@@ -553,17 +447,7 @@ fn a_box_too_wide_for_the_open_hand_does_not_fit_and_says_so() {
 
 #[test]
 fn the_guarded_approach_stops_on_first_firm_contact() {
-    let o = agent(&[
-        "trial",
-        "--hand",
-        "softhand",
-        "--object",
-        "box",
-        "--approach",
-        "guarded",
-        "--json",
-    ]);
-    let r = json(&o);
+    let r = json(&softhand_box(&["--approach", "guarded", "--json"]));
     let trace = &r["trace"];
     assert_eq!(trace["approach_stop"], "contact", "{r}");
     let travel = trace["approach_travel"].as_f64().unwrap();
@@ -579,8 +463,7 @@ fn the_guarded_approach_stops_before_the_closing_fingers_reach_the_support() {
         let mut stopped_short = 0;
         for height in ["0.18", "0.24", "0.3"] {
             let pose = format!("0.3,0,{height},3.14159,0,0");
-            let o = agent(&[
-                "trial",
+            let r = json(&trial(&[
                 "--hand",
                 hand,
                 "--object",
@@ -590,8 +473,7 @@ fn the_guarded_approach_stops_before_the_closing_fingers_reach_the_support() {
                 "--approach",
                 "guarded",
                 "--json",
-            ]);
-            let r = json(&o);
+            ]));
             let trace = &r["trace"];
             let travel = trace["approach_travel"].as_f64().unwrap();
             match trace["approach_stop"].as_str().unwrap() {

@@ -12,9 +12,42 @@ fn agent(args: &[&str]) -> Output {
 }
 
 fn trial(extra: &[&str]) -> Output {
-    let mut args = vec!["trial", "--hand", "softhand", "--object", "box"];
-    args.extend_from_slice(extra);
-    agent(&args)
+    test_support::softhand_box_trial(env!("CARGO_BIN_EXE_agent"), extra)
+}
+
+/// `agent compete --scene SCENE --hand softhand` with `extra` flags.
+fn compete(scene: &str, extra: &[&str]) -> Output {
+    agent(&[&["compete", "--scene", scene, "--hand", "softhand"], extra].concat())
+}
+
+/// `agent plan --planner topdown --hand softhand --object MESH --json` with `extra` flags.
+fn plan_topdown(mesh: &str, extra: &[&str]) -> Output {
+    let args = [
+        "plan",
+        "--planner",
+        "topdown",
+        "--hand",
+        "softhand",
+        "--object",
+        mesh,
+    ];
+    agent(&[&args[..], extra, &["--json"]].concat())
+}
+
+/// `agent db build --db DB --hand softhand --objects box --progress quiet` with `extra` flags.
+fn build_box_database(db: &Path, extra: &[&str]) -> Output {
+    let db = db.to_str().unwrap();
+    let args = [
+        "db",
+        "build",
+        "--db",
+        db,
+        "--hand",
+        "softhand",
+        "--objects",
+        "box",
+    ];
+    agent(&[&args[..], extra, &["--progress", "quiet"]].concat())
 }
 
 fn stderr(o: &Output) -> String {
@@ -31,6 +64,13 @@ fn edited_scene(dir: &Path, name: &str, from: &str, to: &str) -> String {
     let path = dir.join(format!("{name}-edited.toml"));
     std::fs::write(&path, text.replace(from, to)).unwrap();
     path.to_str().unwrap().to_string()
+}
+
+/// Asserts that `agent compete` refuses the built-in scene `name` with `from` replaced by `to`
+/// (written into `dir`) with an error line mentioning every string of `must_contain`.
+fn assert_edited_scene_refused(dir: &Path, name: &str, edit: [&str; 2], must_contain: &[&str]) {
+    let scene = edited_scene(dir, name, edit[0], edit[1]);
+    assert_clean_error(&compete(&scene, &[]), must_contain);
 }
 
 #[test]
@@ -76,16 +116,13 @@ fn settings_that_mean_endless_work_are_refused() {
 fn scene_counts_out_of_range_are_refused() {
     let dir = test_support::scratch_dir("limits-counts");
     for count in ["0", "10000"] {
-        let balls = edited_scene(&dir, "balls", "count = 10\n", &format!("count = {count}\n"));
-        assert_clean_error(
-            &agent(&["compete", "--scene", &balls, "--hand", "softhand"]),
-            &["balls", &format!("count = {count}"), "1 to 100"],
-        );
-        let shelf = edited_scene(&dir, "shelf", "count = 3\n", &format!("count = {count}\n"));
-        assert_clean_error(
-            &agent(&["compete", "--scene", &shelf, "--hand", "softhand"]),
-            &["objects", &format!("count = {count}"), "1 to 20"],
-        );
+        let (line, field) = (format!("count = {count}\n"), format!("count = {count}"));
+        for (name, default, words) in [
+            ("balls", "count = 10\n", ["balls", &field, "1 to 100"]),
+            ("shelf", "count = 3\n", ["objects", &field, "1 to 20"]),
+        ] {
+            assert_edited_scene_refused(&dir, name, [default, &line], &words);
+        }
     }
 }
 
@@ -93,15 +130,17 @@ fn scene_counts_out_of_range_are_refused() {
 fn objects_that_cannot_be_placed_apart_are_refused() {
     let dir = test_support::scratch_dir("limits-placement");
     // Sixteen balls of 10 cm on a 5 cm grid.
-    let crowded = edited_scene(&dir, "balls", "spread = 0.35", "spread = 0.05");
-    assert_clean_error(
-        &agent(&["compete", "--scene", &crowded, "--hand", "softhand"]),
+    assert_edited_scene_refused(
+        &dir,
+        "balls",
+        ["spread = 0.35", "spread = 0.05"],
         &["balls", "overlap where the scene places them"],
     );
     // A hundred balls stack 0.74 m high, through the hand waiting 0.65 m above the origin.
-    let tall = edited_scene(&dir, "balls", "count = 10\n", "count = 100\n");
-    assert_clean_error(
-        &agent(&["compete", "--scene", &tall, "--hand", "softhand"]),
+    assert_edited_scene_refused(
+        &dir,
+        "balls",
+        ["count = 10\n", "count = 100\n"],
         &["balls", "overlaps the hand where it starts"],
     );
 }
@@ -110,18 +149,14 @@ fn objects_that_cannot_be_placed_apart_are_refused() {
 fn a_scene_file_mistake_is_one_line_naming_file_line_and_field() {
     let dir = test_support::scratch_dir("limits-toml");
     let scene = edited_scene(&dir, "balls", "radius = 0.05", "radius = \"big\"");
-    let o = agent(&["compete", "--scene", &scene, "--hand", "softhand"]);
+    let o = compete(&scene, &[]);
     let line = assert_clean_error(&o, &["balls-edited.toml", "balls.radius", "line "]);
     assert_eq!(stderr(&o).trim(), line, "one line only");
 
-    let scene = edited_scene(
+    assert_edited_scene_refused(
         &dir,
         "balls",
-        "position = [0.7, 0.0, 0.0]",
-        "position = [nan, 0.0, 0.0]",
-    );
-    assert_clean_error(
-        &agent(&["compete", "--scene", &scene, "--hand", "softhand"]),
+        ["position = [0.7, 0.0, 0.0]", "position = [nan, 0.0, 0.0]"],
         &["box 'box2'", "position NaN is not finite"],
     );
 }
@@ -137,15 +172,7 @@ fn output_paths_are_checked_before_the_work_starts() {
     let file = dir.join("logs");
     std::fs::write(&file, "not a directory").unwrap();
     assert_clean_error(
-        &agent(&[
-            "compete",
-            "--scene",
-            "single",
-            "--hand",
-            "softhand",
-            "--log-dir",
-            file.to_str().unwrap(),
-        ]),
+        &compete("single", &["--log-dir", file.to_str().unwrap()]),
         &["--log-dir", "logs is a file, not a directory"],
     );
 }
@@ -177,16 +204,7 @@ fn sphere_stl(dir: &Path) -> String {
 fn planning_a_mesh_needs_no_mass() {
     let dir = test_support::scratch_dir("limits-plan-mesh");
     let mesh = sphere_stl(&dir);
-    let o = agent(&[
-        "plan",
-        "--planner",
-        "topdown",
-        "--hand",
-        "softhand",
-        "--object",
-        &mesh,
-        "--json",
-    ]);
+    let o = plan_topdown(&mesh, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 
@@ -194,18 +212,7 @@ fn planning_a_mesh_needs_no_mass() {
 fn a_mesh_above_the_triangle_limit_is_simplified_saying_so_once_without_colour() {
     let dir = test_support::scratch_dir("limits-max-triangles");
     let mesh = sphere_stl(&dir);
-    let o = agent(&[
-        "plan",
-        "--planner",
-        "topdown",
-        "--hand",
-        "softhand",
-        "--object",
-        &mesh,
-        "--max-triangles",
-        "300",
-        "--json",
-    ]);
+    let o = plan_topdown(&mesh, &["--max-triangles", "300"]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(0), "{err}");
     assert_eq!(err.matches("simplified to").count(), 1, "{err}");
@@ -218,18 +225,7 @@ fn a_second_builder_of_a_database_file_is_refused_at_once() {
     let dir = test_support::scratch_dir("limits-db-lock");
     let db = dir.join("grasps.sqlite");
     let _held = grasp_db::BuildLock::acquire(&db).unwrap();
-    let o = agent(&[
-        "db",
-        "build",
-        "--db",
-        db.to_str().unwrap(),
-        "--hand",
-        "softhand",
-        "--objects",
-        "box",
-        "--progress",
-        "quiet",
-    ]);
+    let o = build_box_database(&db, &[]);
     assert_clean_error(&o, &["grasps.sqlite", "another build is writing"]);
     assert!(!db.exists(), "nothing was written");
 }
@@ -239,22 +235,10 @@ fn a_resume_with_another_seed_names_the_seed() {
     let dir = test_support::scratch_dir("limits-db-seed");
     let db = dir.join("box.sqlite");
     test_support::build_softhand_database(env!("CARGO_BIN_EXE_agent"), &db, "box", 1);
-    let o = agent(&[
-        "db",
-        "build",
-        "--db",
-        db.to_str().unwrap(),
-        "--hand",
-        "softhand",
-        "--planner-params",
-        r#"{"per_box":1}"#,
-        "--objects",
-        "box",
-        "--seed",
-        "5",
-        "--progress",
-        "quiet",
-    ]);
+    let o = build_box_database(
+        &db,
+        &["--planner-params", r#"{"per_box":1}"#, "--seed", "5"],
+    );
     let line = assert_clean_error(&o, &["--seed", "--seed 0", "not 5"]);
     assert!(!line.contains("Some("), "{line}");
 }

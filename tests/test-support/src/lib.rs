@@ -180,6 +180,25 @@ pub fn build_softhand_database(bin: &str, path: &Path, object: &str, per_box: us
     );
 }
 
+/// The JSON report `o` printed on stdout; panics with both streams if stdout is not JSON.
+pub fn stdout_json(o: &std::process::Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+        panic!(
+            "not JSON ({e}): {} / {}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        )
+    })
+}
+
+/// `agent trial --hand softhand --object box` with `extra` flags, run with `bin` (as in
+/// [`run_agent`]).
+pub fn softhand_box_trial(bin: &str, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["trial", "--hand", "softhand", "--object", "box"];
+    args.extend_from_slice(extra);
+    run_agent(bin, &args)
+}
+
 /// Asserts a clean failure of a user mistake: exit code 1, no panic, and an `error:` line that
 /// mentions every string of `must_contain`. Returns the line.
 pub fn assert_clean_error(o: &std::process::Output, must_contain: &[&str]) -> String {
