@@ -80,12 +80,7 @@ pub fn hand_geometry(model: &HandModel) -> HandGeometry {
 pub fn object_geometry(object: &ObjectModel) -> ObjectGeometry {
     ObjectGeometry {
         name: object.name.clone(),
-        vertices: object
-            .visual
-            .vertices
-            .iter()
-            .map(|v| [v.x, v.y, v.z])
-            .collect(),
+        vertices: object.visual.vertex_arrays(),
         triangles: object.visual.triangles.clone(),
     }
 }
@@ -287,12 +282,7 @@ pub fn log_plan(path: &Path, plan: &Plan, object: &ObjectModel) -> Result<PathBu
         frame_id: frame.clone(),
         shapes: vec![LogShape::Mesh {
             pose: Pose::IDENTITY,
-            vertices: object
-                .visual
-                .vertices
-                .iter()
-                .map(|v| [v.x, v.y, v.z])
-                .collect(),
+            vertices: object.visual.vertex_arrays(),
             triangles: object.visual.triangles.clone(),
         }],
         color: [0.2, 0.5, 0.7, 0.5],

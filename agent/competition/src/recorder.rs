@@ -65,7 +65,7 @@ fn shape(pose: &Isometry3<f64>, shape: &CollisionShape) -> Option<Shape> {
 fn mesh(pose: &Pose, mesh: &TriMesh) -> Shape {
     Shape::Mesh {
         pose: *pose,
-        vertices: mesh.vertices.iter().map(|v| [v.x, v.y, v.z]).collect(),
+        vertices: mesh.vertex_arrays(),
         triangles: mesh.triangles.clone(),
     }
 }

@@ -20,6 +20,18 @@ fn outward(mut mesh: TriMesh) -> TriMesh {
     mesh
 }
 
+/// The six faces of a box whose corner `i` lies at the low (bit clear) or high (bit set) end of
+/// x (bit 0), y (bit 1) and z (bit 2): each face a quad (a, b, c, d) counter-clockwise from
+/// outside, in the order −z, +z, −y, +y, −x, +x.
+pub const BOX_FACES: [[u32; 4]; 6] = [
+    [0, 2, 3, 1],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 6, 7, 3],
+    [0, 4, 6, 2],
+    [1, 3, 7, 5],
+];
+
 /// Closed box centred at the origin (12 triangles).
 pub fn mesh_cuboid(half_extents: Vector3<f64>) -> TriMesh {
     let h = half_extents;
@@ -32,16 +44,7 @@ pub fn mesh_cuboid(half_extents: Vector3<f64>) -> TriMesh {
             )
         })
         .collect();
-    // Each face as a quad (a, b, c, d) counter-clockwise from outside.
-    let quads = [
-        [0, 2, 3, 1], // -z
-        [4, 5, 7, 6], // +z
-        [0, 1, 5, 4], // -y
-        [2, 6, 7, 3], // +y
-        [0, 4, 6, 2], // -x
-        [1, 3, 7, 5], // +x
-    ];
-    let triangles = quads
+    let triangles = BOX_FACES
         .iter()
         .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
         .collect();

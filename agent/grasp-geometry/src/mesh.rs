@@ -102,6 +102,11 @@ pub struct TriMesh {
 }
 
 impl TriMesh {
+    /// The vertices as `[x, y, z]` arrays.
+    pub fn vertex_arrays(&self) -> Vec<[f64; 3]> {
+        self.vertices.iter().map(|v| [v.x, v.y, v.z]).collect()
+    }
+
     /// A validated mesh.
     pub fn new(vertices: Vec<Point3<f64>>, triangles: Vec<[u32; 3]>) -> Result<TriMesh, MeshError> {
         let mesh = TriMesh {

@@ -3,6 +3,7 @@
 mod common;
 
 use common::{TempDir, ascii_stl, binary_stl, box_triangles};
+use grasp_geometry::builtin::BOX_FACES;
 use grasp_geometry::{GeometryError, MeshError, TriMesh, load_mesh, save_obj, save_stl};
 use nalgebra::{Point3, Vector3};
 
@@ -98,24 +99,10 @@ fn ply_cube_header(format: &str, vertex_type: &str, extra: &str) -> String {
     )
 }
 
-const CUBE_VERTS: [[f64; 3]; 8] = [
-    [0.0, 0.0, 0.0],
-    [1.0, 0.0, 0.0],
-    [1.0, 1.0, 0.0],
-    [0.0, 1.0, 0.0],
-    [0.0, 0.0, 1.0],
-    [1.0, 0.0, 1.0],
-    [1.0, 1.0, 1.0],
-    [0.0, 1.0, 1.0],
-];
-const CUBE_QUADS: [[i32; 4]; 6] = [
-    [0, 3, 2, 1],
-    [4, 5, 6, 7],
-    [0, 1, 5, 4],
-    [3, 7, 6, 2],
-    [0, 4, 7, 3],
-    [1, 2, 6, 5],
-];
+/// The unit cube's corners, corner `i` at the bits of `i` as [`BOX_FACES`] numbers them.
+fn cube_vertices() -> [[f64; 3]; 8] {
+    std::array::from_fn(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64])
+}
 
 #[test]
 fn ply_ascii() {
@@ -125,10 +112,10 @@ fn ply_ascii() {
         "float",
         "element edge 1\nproperty int vertex1\nproperty int vertex2\n",
     );
-    for v in CUBE_VERTS {
+    for v in cube_vertices() {
         text += &format!("{} {} {} 255\n", v[0], v[1], v[2]);
     }
-    for q in CUBE_QUADS {
+    for q in BOX_FACES {
         text += &format!("4 {} {} {} {}\n", q[0], q[1], q[2], q[3]);
     }
     text += "0 1\n";
@@ -145,7 +132,7 @@ fn ply_binary(little: bool) -> Vec<u8> {
         "binary_big_endian"
     };
     let mut bytes = ply_cube_header(format, "double", "").into_bytes();
-    for v in CUBE_VERTS {
+    for v in cube_vertices() {
         for c in v {
             bytes.extend(if little {
                 c.to_le_bytes()
@@ -155,9 +142,9 @@ fn ply_binary(little: bool) -> Vec<u8> {
         }
         bytes.push(7);
     }
-    for q in CUBE_QUADS {
+    for q in BOX_FACES {
         bytes.push(4);
-        for i in q {
+        for i in q.map(|i| i as i32) {
             bytes.extend(if little {
                 i.to_le_bytes()
             } else {

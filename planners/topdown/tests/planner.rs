@@ -4,24 +4,14 @@
 #[path = "../../planner-api/tests/fixtures/mod.rs"]
 mod fixtures;
 
-use fixtures::{box_object, isometry, request};
-use nalgebra::{Isometry3, Point3, Vector3};
+use fixtures::{isometry, small_box};
+use nalgebra::{Point3, Vector3};
 use planner_api::{PlanRequest, PlanResponse, Planner, PlannerError};
 use serde_json::json;
 use topdown::TopDownPlanner;
 
 fn plan(request: &PlanRequest) -> Result<PlanResponse, PlannerError> {
     TopDownPlanner::default().plan(request)
-}
-
-fn small_box() -> PlanRequest {
-    let pose = Isometry3::translation(0.2, -0.1, 0.03);
-    request(
-        box_object([0.03, 0.02, 0.03], &pose),
-        [0.0, 0.0, -1.0],
-        json!({}),
-        5,
-    )
 }
 
 #[test]
@@ -90,40 +80,9 @@ fn the_approach_need_not_be_vertical() {
     assert!((nearest - 0.005).abs() < 1e-9, "{nearest}");
 }
 
-#[test]
-fn no_kept_candidate_collides_on_real_objects() {
-    // The thumb or fingers meet the larger objects at some yaws.
-    if let Some(rejected) = fixtures::rejected_on_real_objects(plan) {
-        assert!(rejected > 0);
-    }
-}
-
-#[test]
-fn bad_input_is_a_clear_error() {
-    fixtures::assert_bad_input_is_rejected(
-        &small_box(),
-        plan,
-        &[
-            ("candidates", json!(0)),
-            ("candidates", json!(-3)),
-            ("clearance", json!(-0.001)),
-            ("clearance", json!("far")),
-            ("offset", json!(-0.01)),
-            ("offset", json!(0.5)),
-            ("t", json!(0.9)),
-        ],
-    );
-}
-
-#[test]
-fn the_same_request_gives_the_same_response() {
-    fixtures::assert_deterministic_for_a_seed(plan, json!({"candidates": 10}), 3);
-}
-
-#[cfg(feature = "plugin")]
-#[test]
-fn the_plugin_table_plans_and_reports_errors() {
-    // SAFETY: the exported table is static.
-    let table = unsafe { &*topdown::grasp_planner_plugin_v1() };
-    fixtures::assert_table_plans_and_reports_errors(table, &small_box());
+fixtures::sampling_planner_tests! {
+    plan: plan,
+    table: topdown::grasp_planner_plugin_v1,
+    extra_bad_params: [("offset", json!(-0.01)), ("offset", json!(0.5))],
+    reason: "The thumb or fingers meet the larger objects at some yaws.",
 }

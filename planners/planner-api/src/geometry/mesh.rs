@@ -213,15 +213,7 @@ mod tests {
         let vertices = (0..8)
             .map(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64])
             .collect();
-        let faces = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let triangles = faces
+        let triangles = grasp_geometry::builtin::BOX_FACES
             .iter()
             .flat_map(|&[a, b, c, d]| {
                 if inward {
