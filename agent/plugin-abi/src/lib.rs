@@ -31,6 +31,27 @@ pub struct RawBytes {
     pub len: usize,
 }
 
+impl RawBytes {
+    /// A view of `bytes`, valid while they are neither moved nor freed.
+    pub fn of(bytes: &[u8]) -> Self {
+        RawBytes {
+            ptr: bytes.as_ptr(),
+            len: bytes.len(),
+        }
+    }
+}
+
+/// A plugin's `create` entry: makes an instance from the configuration bytes `config` and
+/// writes it to `*instance`, or fails with a status and a message in `error`.
+pub type CreateFn = unsafe extern "C" fn(
+    config: RawBytes,
+    instance: *mut *mut c_void,
+    error: *mut ErrorBuffer,
+) -> u32;
+
+/// A plugin's `destroy` entry: frees an instance (null is ignored).
+pub type DestroyFn = unsafe extern "C" fn(instance: *mut c_void);
+
 /// `len` readable `f64` at `ptr`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
@@ -221,6 +242,24 @@ pub unsafe fn bytes<'a>(raw: RawBytes) -> &'a [u8] {
     } else {
         // SAFETY: guaranteed by the caller.
         unsafe { std::slice::from_raw_parts(raw.ptr, raw.len) }
+    }
+}
+
+/// The JSON configuration `config` of a plugin's `create`, or `C::default()` when it is empty;
+/// a parse error reads "invalid WHAT: ...".
+///
+/// # Safety
+/// As for [`bytes`].
+pub unsafe fn json_config<C: serde::de::DeserializeOwned + Default>(
+    config: RawBytes,
+    what: &str,
+) -> Result<C, String> {
+    // SAFETY: guaranteed by the caller.
+    let config = unsafe { bytes(config) };
+    if config.is_empty() {
+        Ok(C::default())
+    } else {
+        serde_json::from_slice(config).map_err(|e| format!("invalid {what}: {e}"))
     }
 }
 

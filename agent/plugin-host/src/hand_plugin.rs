@@ -19,25 +19,13 @@ impl HandLibrary {
     pub fn create(&self, config: &HandConfig) -> Result<PluginHand> {
         let json = serde_json::to_vec(config).expect("a config always serialises");
         let mut error = ErrorStorage::new();
-        let mut instance: *mut c_void = std::ptr::null_mut();
         let hand_error = |reason: String| HostError::Hand {
             hand: self.name.clone(),
             source: HandError::Other(reason),
         };
-        // SAFETY: valid buffers for the call; the table is checked.
-        let status = unsafe {
-            (self.table().create)(
-                RawBytes {
-                    ptr: json.as_ptr(),
-                    len: json.len(),
-                },
-                &mut instance,
-                error.buffer(),
-            )
-        };
-        if status != STATUS_OK || instance.is_null() {
-            return Err(hand_error(error.message(status)));
-        }
+        let instance = error
+            .create_instance(self.table().create, &json)
+            .map_err(hand_error)?;
         let mut described = RawBytes {
             ptr: std::ptr::null(),
             len: 0,

@@ -28,7 +28,7 @@ pub use hand_plugin::{HandLibrary, PluginHand};
 pub use hand_request::{HandRequest, generic_urdf_hand};
 pub use planner_choice::PlannerChoice;
 pub use planner_plugin::{PlannerLibrary, PluginPlanner};
-use plugin_abi::{ErrorBuffer, RawBytes, STATUS_PANIC};
+use plugin_abi::{ErrorBuffer, RawBytes, STATUS_OK, STATUS_PANIC};
 
 /// Environment variable with extra plugin directories (`:`-separated).
 pub const PLUGIN_PATH_ENV: &str = "GRASP_PLUGIN_PATH";
@@ -353,6 +353,22 @@ impl ErrorStorage {
             len: 0,
         };
         &mut self.raw
+    }
+
+    /// Calls a plugin's `create` with the configuration `config`: the new instance, or the
+    /// plugin's error message.
+    pub(crate) fn create_instance(
+        &mut self,
+        create: plugin_abi::CreateFn,
+        config: &[u8],
+    ) -> std::result::Result<*mut c_void, String> {
+        let mut instance = std::ptr::null_mut();
+        // SAFETY: valid buffers for the call; the table holding `create` is checked.
+        let status = unsafe { create(RawBytes::of(config), &mut instance, self.buffer()) };
+        if status != STATUS_OK || instance.is_null() {
+            return Err(self.message(status));
+        }
+        Ok(instance)
     }
 
     pub(crate) fn message(&self, status: u32) -> String {

@@ -21,24 +21,12 @@ impl PlannerLibrary {
     ) -> Result<PluginPlanner> {
         let json = serde_json::to_vec(config).expect("a JSON object always serialises");
         let mut error = ErrorStorage::new();
-        let mut instance: *mut c_void = std::ptr::null_mut();
-        // SAFETY: valid buffers for the call; the table is checked.
-        let status = unsafe {
-            (self.table().create)(
-                RawBytes {
-                    ptr: json.as_ptr(),
-                    len: json.len(),
-                },
-                &mut instance,
-                error.buffer(),
-            )
-        };
-        if status != STATUS_OK || instance.is_null() {
-            return Err(HostError::Planner {
+        let instance = error
+            .create_instance(self.table().create, &json)
+            .map_err(|reason| HostError::Planner {
                 planner: self.name.clone(),
-                reason: error.message(status),
-            });
-        }
+                reason,
+            })?;
         let (library, vtable) = self.instance_parts();
         Ok(PluginPlanner {
             name: self.name.clone(),

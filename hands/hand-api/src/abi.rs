@@ -16,10 +16,12 @@ use std::ffi::c_void;
 
 #[doc(hidden)]
 pub use plugin_abi;
+use plugin_abi::{
+    CreateFn, DestroyFn, create_instance, json_config, slice, slice_mut, with_instance,
+};
 pub use plugin_abi::{
     ErrorBuffer, RawBytes, RawSlice, RawSliceMut, STATUS_ERROR, STATUS_OK, STATUS_PANIC,
 };
-use plugin_abi::{bytes, create_instance, slice, slice_mut, with_instance};
 
 use crate::{HandConfig, HandPlugin, SubstepIn, SubstepOut};
 
@@ -65,11 +67,7 @@ pub struct HandVTable {
     /// The plugin's name (static bytes).
     pub name: RawBytes,
     /// Creates an instance from a JSON [`HandConfig`]; writes it to `*instance`.
-    pub create: unsafe extern "C" fn(
-        config: RawBytes,
-        instance: *mut *mut c_void,
-        error: *mut ErrorBuffer,
-    ) -> u32,
+    pub create: CreateFn,
     /// The instance's [`crate::HandDescription`] as JSON, valid until `destroy`.
     pub describe: unsafe extern "C" fn(
         instance: *mut c_void,
@@ -82,7 +80,7 @@ pub struct HandVTable {
         output: *mut RawSubstepOutput,
         error: *mut ErrorBuffer,
     ) -> u32,
-    pub destroy: unsafe extern "C" fn(instance: *mut c_void),
+    pub destroy: DestroyFn,
 }
 
 // Raw pointers are not `Sync`, but the vtable only points at static, immutable data.
@@ -102,13 +100,7 @@ pub unsafe extern "C" fn create_shim<T: HandPlugin>(
 ) -> u32 {
     let make = || {
         // SAFETY: the host passes a valid config buffer.
-        let config_bytes = unsafe { bytes(config) };
-        let config: HandConfig = if config_bytes.is_empty() {
-            HandConfig::default()
-        } else {
-            serde_json::from_slice(config_bytes)
-                .map_err(|e| format!("invalid hand configuration JSON: {e}"))?
-        };
+        let config: HandConfig = unsafe { json_config(config, "hand configuration JSON") }?;
         let hand = T::create(&config).map_err(|e| e.to_string())?;
         let description_json = serde_json::to_vec(hand.description())
             .map_err(|e| format!("cannot encode the hand description: {e}"))?;
@@ -130,10 +122,7 @@ pub unsafe extern "C" fn describe_shim<T: HandPlugin>(
     let describe = |instance: &mut Instance<T>| {
         // SAFETY: host-owned out-pointer.
         let out = unsafe { json.as_mut() }.ok_or("null output pointer")?;
-        *out = RawBytes {
-            ptr: instance.description_json.as_ptr(),
-            len: instance.description_json.len(),
-        };
+        *out = RawBytes::of(&instance.description_json);
         Ok(())
     };
     // SAFETY: `instance` came from `create_shim::<T>` and is not destroyed.

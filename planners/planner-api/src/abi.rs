@@ -17,8 +17,8 @@ use std::ffi::c_void;
 
 #[doc(hidden)]
 pub use plugin_abi;
+use plugin_abi::{CreateFn, DestroyFn, bytes, create_instance, json_config, with_instance};
 pub use plugin_abi::{ErrorBuffer, RawBytes, STATUS_ERROR, STATUS_OK, STATUS_PANIC};
-use plugin_abi::{bytes, create_instance, with_instance};
 
 use crate::planner::PlannerPlugin;
 use crate::types::PlanRequest;
@@ -41,11 +41,7 @@ pub struct PlannerVTable {
     pub name: RawBytes,
     /// Creates an instance from a JSON object of configuration (empty bytes: no
     /// configuration); writes it to `*instance`.
-    pub create: unsafe extern "C" fn(
-        config: RawBytes,
-        instance: *mut *mut c_void,
-        error: *mut ErrorBuffer,
-    ) -> u32,
+    pub create: CreateFn,
     /// Plans for a JSON [`crate::PlanRequest`]; writes the JSON [`crate::PlanResponse`],
     /// owned by the instance and valid until its next `plan` or `destroy`, to `*response`.
     pub plan: unsafe extern "C" fn(
@@ -55,7 +51,7 @@ pub struct PlannerVTable {
         error: *mut ErrorBuffer,
     ) -> u32,
     /// Frees an instance (null is ignored).
-    pub destroy: unsafe extern "C" fn(instance: *mut c_void),
+    pub destroy: DestroyFn,
 }
 
 // Raw pointers are not `Sync`, but the vtable only points at static, immutable data.
@@ -79,13 +75,8 @@ pub unsafe extern "C" fn create_shim<T: PlannerPlugin>(
 ) -> u32 {
     let make = || {
         // SAFETY: the host passes a valid config buffer.
-        let config_bytes = unsafe { bytes(config) };
-        let config: serde_json::Map<String, serde_json::Value> = if config_bytes.is_empty() {
-            serde_json::Map::new()
-        } else {
-            serde_json::from_slice(config_bytes)
-                .map_err(|e| format!("invalid planner configuration JSON (an object): {e}"))?
-        };
+        let config: serde_json::Map<String, serde_json::Value> =
+            unsafe { json_config(config, "planner configuration JSON (an object)") }?;
         let planner = T::create(&config).map_err(|e| e.to_string())?;
         Ok(Instance {
             planner,
@@ -113,10 +104,7 @@ pub unsafe extern "C" fn plan_shim<T: PlannerPlugin>(
         let plan = instance.planner.plan(&request).map_err(|e| e.to_string())?;
         instance.response_json = serde_json::to_vec(&plan)
             .map_err(|e| format!("cannot encode the plan response: {e}"))?;
-        *out = RawBytes {
-            ptr: instance.response_json.as_ptr(),
-            len: instance.response_json.len(),
-        };
+        *out = RawBytes::of(&instance.response_json);
         Ok(())
     };
     // SAFETY: `instance` came from `create_shim::<T>` and is not destroyed; the host never
