@@ -44,6 +44,51 @@ pub struct SubstepOut<'a> {
     pub equilibrium: &'a mut [f64],
 }
 
+/// Owned buffers for every output array of a substep: the arrays a [`SubstepOut`] lends to the
+/// emulator, kept between substeps.
+#[derive(Clone, Debug, Default)]
+pub struct SubstepOutputs {
+    pub torque: Vec<f64>,
+    pub stiffness: Vec<f64>,
+    pub target: Vec<f64>,
+    pub damping: Vec<f64>,
+    pub equilibrium: Vec<f64>,
+    pub actuator_position: Vec<f64>,
+    pub tendon_force: Vec<f64>,
+    pub synergy: Vec<f64>,
+}
+
+impl SubstepOutputs {
+    /// Zeroed buffers for a hand of `joints` joints and `actuators` actuators.
+    pub fn zeroed(joints: usize, actuators: usize) -> Self {
+        let zeros = |n: usize| vec![0.0; n];
+        SubstepOutputs {
+            torque: zeros(joints),
+            stiffness: zeros(joints),
+            target: zeros(joints),
+            damping: zeros(joints),
+            equilibrium: zeros(joints),
+            actuator_position: zeros(actuators),
+            tendon_force: zeros(actuators),
+            synergy: zeros(actuators),
+        }
+    }
+
+    /// The buffers as the output of one substep.
+    pub fn as_out(&mut self) -> SubstepOut<'_> {
+        SubstepOut {
+            torque: &mut self.torque,
+            stiffness: &mut self.stiffness,
+            target: &mut self.target,
+            damping: &mut self.damping,
+            actuator_position: &mut self.actuator_position,
+            tendon_force: &mut self.tendon_force,
+            synergy: &mut self.synergy,
+            equilibrium: &mut self.equilibrium,
+        }
+    }
+}
+
 /// A hand emulator instance: one per trial.
 pub trait HandEmulator: Send {
     fn description(&self) -> &HandDescription;

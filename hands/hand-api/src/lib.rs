@@ -18,5 +18,5 @@ pub use description::{
     ActuatorSpec, CommandSpec, GraspFrame, HandConfig, HandDescription, JointRole, JointSpec,
     LoopClosure,
 };
-pub use emulator::{HandEmulator, HandPlugin, SubstepIn, SubstepOut};
+pub use emulator::{HandEmulator, HandPlugin, SubstepIn, SubstepOut, SubstepOutputs};
 pub use error::HandError;

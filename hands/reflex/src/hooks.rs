@@ -38,9 +38,8 @@ impl ReflexHooks {
         let mut tendons = [(0, 0); FINGER_COUNT];
         for (finger, tendon) in (1..=FINGER_COUNT).zip(tendons.iter_mut()) {
             let name = model::distal_joint(finger);
-            let column = d
-                .joint_index(&name)
-                .and_then(|j| model.underactuated.iter().position(|&u| u == j))
+            let column = model
+                .underactuated_column(&name)
                 .ok_or_else(|| missing(&name, "an underactuated joint"))?;
             let row = (0..r.nrows())
                 .find(|&row| r[(row, column)] != 0.0)
@@ -50,15 +49,8 @@ impl ReflexHooks {
         let mut swivels = [(0, 0.0, 0.0, 0.0); 2];
         for (finger, swivel) in (1..=2).zip(swivels.iter_mut()) {
             let name = model::preshape_joint(finger);
-            let (slot, &(_, lower, upper)) = d
-                .joint_index(&name)
-                .and_then(|j| {
-                    model
-                        .direct
-                        .iter()
-                        .enumerate()
-                        .find(|(_, (k, _, _))| *k == j)
-                })
+            let (slot, (_, lower, upper)) = model
+                .direct_slot(&name)
                 .ok_or_else(|| missing(&name, "a directly driven joint"))?;
             let sign = if finger == 1 { 1.0 } else { -1.0 };
             *swivel = (slot, lower, upper, sign);

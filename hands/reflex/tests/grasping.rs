@@ -3,27 +3,13 @@
 
 mod common;
 
-use std::f64::consts::PI;
+use common::{close_and_turn_over, reflex_in_air, reflex_lift_trial};
+use nalgebra::Point3;
 
-use common::{lift_trial, reflex_in_air, run_for, set_command};
-use nalgebra::{Isometry3, Point3, Vector3};
-
-/// Closes on `object` resting on the palm, then turns the hand palm down over 1 s. Returns the
-/// object's centre of mass in the grasp frame after the turn, and the wall time per simulated
-/// second of the closing.
-fn close_and_turn_over(object: &str) -> (Point3<f64>, f64) {
-    let mut sim = reflex_in_air();
-    let wrist = *sim.world.wrist();
-    let model = grasp_geometry::builtin_object(object).unwrap();
-    let lowest = model.aabb().unwrap().mins.z;
-    let grasp_frame = sim.hand.as_ref().unwrap().model.grasp_frame;
-    sim.world
-        .add_object(
-            &model,
-            wrist * grasp_frame * Isometry3::translation(0.0, 0.0, 0.001 - lowest),
-        )
-        .unwrap();
-    run_for(&mut sim, 0.3);
+/// Closes on `object` resting on the palm, then turns the hand palm down over 1 s (see
+/// [`close_and_turn_over`]).
+fn close_and_turn_over_in_reflex(object: &str) -> (Point3<f64>, f64) {
+    let sim = reflex_in_air();
     let closed = sim
         .hand
         .as_ref()
@@ -32,24 +18,13 @@ fn close_and_turn_over(object: &str) -> (Point3<f64>, f64) {
         .description
         .closed_command
         .clone();
-    set_command(&mut sim, &closed);
-    let closing = 1.5;
-    let wall = run_for(&mut sim, closing);
-    let start = sim.world.time();
-    let turn =
-        move |t: f64| wrist * Isometry3::rotation(Vector3::x() * PI * (t - start).clamp(0.0, 1.0));
-    sim.run_until(start + 1.5, &turn, &mut |_| Ok(())).unwrap();
-    let frame = sim.world.wrist() * grasp_frame;
-    (
-        frame.inverse() * Point3::from(sim.world.object_com(0)),
-        wall / closing,
-    )
+    close_and_turn_over(sim, object, &closed, 1.5)
 }
 
 #[test]
 fn objects_closed_on_stay_between_the_fingers_upside_down() {
     for object in ["box", "cylinder", "sphere"] {
-        let (com, wall_per_second) = close_and_turn_over(object);
+        let (com, wall_per_second) = close_and_turn_over_in_reflex(object);
         eprintln!(
             "{object}: centre of mass in the grasp frame after turning palm down {:.4?}; closing ran at {wall_per_second:.4} s wall per simulated second (dev profile)",
             com.coords
@@ -66,7 +41,7 @@ fn objects_closed_on_stay_between_the_fingers_upside_down() {
 #[test]
 fn lift_trials_of_the_built_in_objects_succeed() {
     for object in ["box", "cylinder", "sphere"] {
-        let report = lift_trial(object);
+        let report = reflex_lift_trial(object);
         eprintln!(
             "{object}: success {}, rise {:.3} m, real-time factor {:.1}, tendon forces {:.2?}",
             report.success, report.object_dz, report.rtf, report.tendon_force

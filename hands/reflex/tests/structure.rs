@@ -5,20 +5,13 @@ mod common;
 
 use std::f64::consts::FRAC_PI_2;
 
+use common::{ROLES, error_on_the_public_softhand_urdf, joints_by_role, run_emulator};
 use grasp_sim::hand::model::HandModel;
-use hand_api::{HandConfig, HandEmulator, HandError, HandPlugin, JointRole, SubstepIn, SubstepOut};
+use hand_api::{HandConfig, HandEmulator, HandError, HandPlugin, JointRole};
 use reflex::{Reflex, model};
 
 fn reflex() -> Reflex {
     Reflex::create(&HandConfig::default()).expect("the built-in ReFlex builds")
-}
-
-fn role_count(hand: &Reflex, label: &str) -> usize {
-    hand.description()
-        .joints
-        .iter()
-        .filter(|j| j.role.label() == label)
-        .count()
 }
 
 #[test]
@@ -27,11 +20,11 @@ fn joints_have_the_roles_of_the_competition_model() {
     let d = hand.description();
     d.validate().expect("a consistent description");
     assert_eq!(d.name, "reflex");
-    assert_eq!(role_count(&hand, "underactuated"), 6);
-    assert_eq!(role_count(&hand, "direct"), 2);
-    assert_eq!(role_count(&hand, "synergy"), 3);
-    assert_eq!(role_count(&hand, "matched"), 0);
-    assert_eq!(role_count(&hand, "locked"), 0);
+    assert_eq!(
+        joints_by_role(d),
+        [6, 2, 3, 0, 0],
+        "joints by role {ROLES:?}"
+    );
     assert_eq!(d.actuators.len(), 3);
     let role = |name: &str| &d.joints[d.joint_index(name).expect(name)].role;
     for f in 1..=3 {
@@ -202,50 +195,12 @@ fn finger_bases_axes_and_base_follow_the_public_model() {
     }
 }
 
-/// Runs the emulator alone for `steps` substeps of 1 ms at a fixed posture.
-fn run_emulator(hand: &mut Reflex, command: &[f64], q: &[f64], steps: usize) -> Vec<Vec<f64>> {
-    let n = hand.description().joints.len();
-    let n_a = hand.description().actuators.len();
-    let zeros = vec![0.0; n];
-    let mut buffers = vec![vec![0.0; n]; 5];
-    let mut actuators = vec![vec![0.0; n_a]; 3];
-    for step in 0..steps {
-        let [torque, stiffness, target, damping, equilibrium] = &mut buffers[..] else {
-            unreachable!()
-        };
-        let [position, force, sigma] = &mut actuators[..] else {
-            unreachable!()
-        };
-        let input = SubstepIn {
-            time: step as f64 * 1e-3,
-            dt: 1e-3,
-            command,
-            q,
-            qd: &zeros,
-            contact_torque: &zeros,
-        };
-        let mut output = SubstepOut {
-            torque,
-            stiffness,
-            target,
-            damping,
-            actuator_position: position,
-            tendon_force: force,
-            synergy: sigma,
-            equilibrium,
-        };
-        hand.substep(&input, &mut output).unwrap();
-    }
-    buffers.extend(actuators);
-    buffers
-}
-
 #[test]
 fn commands_drive_the_wires_and_swivels_in_the_project_convention() {
     let mut hand = reflex();
     let n = hand.description().joints.len();
     let out = run_emulator(&mut hand, &[1.0, 0.5, 0.0, 1.0], &vec![0.0; n], 3000);
-    let (target, position, sigma) = (&out[2], &out[5], &out[7]);
+    let (target, position, sigma) = (&out.target, &out.actuator_position, &out.synergy);
     // Wire reference c − 0.1, stopped at 0: σ = 3.6 max(c, 0.1) (spec §3.4 with c = 1 − f).
     for (a, (s, expected_sigma)) in [(0.9, 3.6), (0.4, 1.8), (0.0, 0.36)]
         .into_iter()
@@ -264,7 +219,7 @@ fn commands_drive_the_wires_and_swivels_in_the_project_convention() {
     assert!((swivel("preshape_1") - FRAC_PI_2).abs() < 1e-12);
     assert!((swivel("preshape_2") + FRAC_PI_2).abs() < 1e-12);
     let out = run_emulator(&mut hand, &[0.0, 0.0, 0.0, 0.25], &vec![0.0; n], 1);
-    let target = &out[2];
+    let target = &out.target;
     let d = hand.description();
     assert!((target[d.joint_index("preshape_1").unwrap()] - FRAC_PI_2 / 4.0).abs() < 1e-12);
     assert!((target[d.joint_index("preshape_2").unwrap()] + FRAC_PI_2 / 4.0).abs() < 1e-12);
@@ -325,17 +280,9 @@ fn bad_configurations_are_reported_clearly() {
 
 #[test]
 fn a_urdf_with_synergies_but_not_the_reflex_joints_is_reported() {
-    let Some(data) = test_support::test_data() else {
-        return;
-    };
-    let err = Reflex::create(&HandConfig {
-        urdf: Some(data.public_softhand_urdf().display().to_string()),
-        ..HandConfig::default()
-    })
-    .err()
-    .expect("rejected")
-    .to_string();
-    assert!(err.contains("distal_joint_1"), "{err}");
+    if let Some(err) = error_on_the_public_softhand_urdf(Reflex::create) {
+        assert!(err.contains("distal_joint_1"), "{err}");
+    }
 }
 
 #[test]

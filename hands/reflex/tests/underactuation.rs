@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{joint, link_touches_world, reflex_in_air, run_for, set_command};
+use common::{joint, link_touches, reflex_in_air, run_for, set_command};
 use grasp_geometry::CollisionShape;
 use nalgebra::{Isometry3, Vector3};
 use reflex::model;
@@ -54,8 +54,8 @@ fn a_blocked_proximal_stops_and_its_distal_keeps_closing() {
         (p - proximal_at_rest).abs() < 0.01,
         "the proximal is stopped"
     );
-    assert!(link_touches_world(&blocked, "proximal_3"));
-    assert!(!link_touches_world(&blocked, "distal_3"));
+    assert!(link_touches(&blocked, "proximal_3"));
+    assert!(!link_touches(&blocked, "distal_3"));
     // ... while the flexure closes much further at the same command,
     assert!(d > free_d + 0.5, "flexure {d} vs free {free_d}");
     // because the tendon pulls harder against the blocked link.

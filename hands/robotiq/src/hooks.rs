@@ -89,15 +89,8 @@ impl RobotiqHooks {
         }; 2];
         for (finger, layout) in [Finger::B, Finger::C].into_iter().zip(scissor.iter_mut()) {
             let name = finger.base_joint();
-            let (slot, &(joint, lower, upper)) = d
-                .joint_index(&name)
-                .and_then(|j| {
-                    model
-                        .direct
-                        .iter()
-                        .enumerate()
-                        .find(|(_, (k, _, _))| *k == j)
-                })
+            let (slot, (joint, lower, upper)) = model
+                .direct_slot(&name)
                 .ok_or_else(|| missing(&name, "a directly driven scissor joint"))?;
             *layout = ScissorLayout {
                 slot,

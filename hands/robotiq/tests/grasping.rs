@@ -4,46 +4,21 @@
 
 mod common;
 
-use std::f64::consts::PI;
-
-use common::{gripper_in_air, lift_trial_with, lying_cylinder, mode_config, run_for, set_command};
+use common::{close_and_turn_over, gripper_in_air, lift_trial_with, lying_cylinder, mode_config};
 use hand_api::HandConfig;
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::Point3;
 
-/// Closes on `object` resting on the palm, then turns the gripper palm down over 1 s. Returns
-/// the object's centre of mass in the grasp frame after the turn and the wall time per
-/// simulated second of the closing.
-fn close_and_turn_over(object: &str) -> (Point3<f64>, f64) {
-    let mut sim = gripper_in_air(&HandConfig::default());
-    let wrist = *sim.world.wrist();
-    let model = grasp_geometry::builtin_object(object).unwrap();
-    let lowest = model.aabb().unwrap().mins.z;
-    let grasp_frame = sim.hand.as_ref().unwrap().model.grasp_frame;
-    sim.world
-        .add_object(
-            &model,
-            wrist * grasp_frame * Isometry3::translation(0.0, 0.0, 0.001 - lowest),
-        )
-        .unwrap();
-    run_for(&mut sim, 0.3);
-    set_command(&mut sim, &[1.0, 1.0, 1.0, 0.0]);
-    let closing = 2.0;
-    let wall = run_for(&mut sim, closing);
-    let start = sim.world.time();
-    let turn =
-        move |t: f64| wrist * Isometry3::rotation(Vector3::x() * PI * (t - start).clamp(0.0, 1.0));
-    sim.run_until(start + 1.5, &turn, &mut |_| Ok(())).unwrap();
-    let frame = sim.world.wrist() * grasp_frame;
-    (
-        frame.inverse() * Point3::from(sim.world.object_com(0)),
-        wall / closing,
-    )
+/// Closes on `object` resting on the palm, then turns the gripper palm down over 1 s (see
+/// [`close_and_turn_over`]).
+fn close_and_turn_over_in_gripper(object: &str) -> (Point3<f64>, f64) {
+    let sim = gripper_in_air(&HandConfig::default());
+    close_and_turn_over(sim, object, &[1.0, 1.0, 1.0, 0.0], 2.0)
 }
 
 #[test]
 fn objects_closed_on_stay_between_the_fingers_upside_down() {
     for object in ["box", "sphere"] {
-        let (com, wall_per_second) = close_and_turn_over(object);
+        let (com, wall_per_second) = close_and_turn_over_in_gripper(object);
         eprintln!(
             "{object}: centre of mass in the grasp frame after turning palm down {:.4?}; closing ran at {wall_per_second:.4} s wall per simulated second (dev profile)",
             com.coords

@@ -3,8 +3,9 @@
 
 mod common;
 
+use common::{ROLES, error_on_the_public_softhand_urdf, joints_by_role, run_emulator};
 use grasp_sim::hand::model::HandModel;
-use hand_api::{HandConfig, HandEmulator, HandError, HandPlugin, JointRole, SubstepIn, SubstepOut};
+use hand_api::{HandConfig, HandEmulator, HandError, HandPlugin, JointRole};
 use nalgebra::{Isometry3, Point3, Vector3};
 use robotiq::grasp_mode::{GraspMode, PINCH_SPREAD, SCISSOR_CLOSED, SPREAD_LIMITS};
 use robotiq::model::{FINGERS, Finger};
@@ -18,14 +19,6 @@ fn gripper(mode: &str) -> Robotiq {
     Robotiq::create(&config).expect("the gripper builds")
 }
 
-fn role_count(hand: &Robotiq, label: &str) -> usize {
-    hand.description()
-        .joints
-        .iter()
-        .filter(|j| j.role.label() == label)
-        .count()
-}
-
 #[test]
 fn joints_actuators_and_commands() {
     let hand = Robotiq::create(&HandConfig::default()).unwrap();
@@ -33,11 +26,11 @@ fn joints_actuators_and_commands() {
     d.validate().expect("a consistent description");
     assert_eq!(d.name, "robotiq");
     assert_eq!(hand.options().mode, GraspMode::Basic);
-    assert_eq!(role_count(&hand, "underactuated"), 9);
-    assert_eq!(role_count(&hand, "direct"), 2);
-    assert_eq!(role_count(&hand, "synergy"), 0);
-    assert_eq!(role_count(&hand, "matched"), 0);
-    assert_eq!(role_count(&hand, "locked"), 0);
+    assert_eq!(
+        joints_by_role(d),
+        [9, 2, 0, 0, 0],
+        "joints by role {ROLES:?}"
+    );
     assert_eq!(d.actuators.len(), 3);
     for finger in FINGERS {
         for n in 1..=3 {
@@ -239,55 +232,6 @@ fn the_mass_is_the_real_hand_s_and_the_open_fingertips_reach_beyond_the_palm() {
     let _: Isometry3<f64> = body_model.grasp_frame;
 }
 
-/// What the emulator returned on its last substep.
-struct EmulatorOutput {
-    target: Vec<f64>,
-    stiffness: Vec<f64>,
-    equilibrium: Vec<f64>,
-    actuator_position: Vec<f64>,
-}
-
-/// Runs the emulator alone for `steps` substeps of 1 ms at the posture `q`.
-fn run_emulator(hand: &mut Robotiq, command: &[f64], q: &[f64], steps: usize) -> EmulatorOutput {
-    let n = hand.description().joints.len();
-    let zeros = vec![0.0; n];
-    let (mut torque, mut stiffness, mut target, mut damping, mut equilibrium) = (
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-        vec![0.0; n],
-    );
-    let (mut position, mut force, mut sigma) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
-    for step in 0..steps {
-        let input = SubstepIn {
-            time: step as f64 * 1e-3,
-            dt: 1e-3,
-            command,
-            q,
-            qd: &zeros,
-            contact_torque: &zeros,
-        };
-        let mut output = SubstepOut {
-            torque: &mut torque,
-            stiffness: &mut stiffness,
-            target: &mut target,
-            damping: &mut damping,
-            actuator_position: &mut position,
-            tendon_force: &mut force,
-            synergy: &mut sigma,
-            equilibrium: &mut equilibrium,
-        };
-        hand.substep(&input, &mut output).unwrap();
-    }
-    EmulatorOutput {
-        target,
-        stiffness,
-        equilibrium,
-        actuator_position: position,
-    }
-}
-
 #[test]
 fn modes_set_the_scissor_and_which_commands_act() {
     let spread_target = |mode: &str, individual: bool, command: [f64; 4]| {
@@ -408,17 +352,9 @@ fn bad_configurations_are_reported_clearly() {
 
 #[test]
 fn a_urdf_with_synergies_but_not_the_gripper_s_joints_is_reported() {
-    let Some(data) = test_support::test_data() else {
-        return;
-    };
-    let err = Robotiq::create(&HandConfig {
-        urdf: Some(data.public_softhand_urdf().display().to_string()),
-        ..HandConfig::default()
-    })
-    .err()
-    .expect("rejected")
-    .to_string();
-    assert!(err.contains("finger_a_joint_1"), "{err}");
+    if let Some(err) = error_on_the_public_softhand_urdf(Robotiq::create) {
+        assert!(err.contains("finger_a_joint_1"), "{err}");
+    }
 }
 
 #[test]

@@ -43,6 +43,20 @@ pub struct SynergyHandModel {
 }
 
 impl SynergyHandModel {
+    /// The column of `R` of the underactuated joint `name`.
+    pub fn underactuated_column(&self, name: &str) -> Option<usize> {
+        let joint = self.description.joint_index(name)?;
+        self.underactuated.iter().position(|&u| u == joint)
+    }
+
+    /// The slot in [`Self::direct`] of the directly actuated joint `name`, with its entry
+    /// (joint index and limits).
+    pub fn direct_slot(&self, name: &str) -> Option<(usize, (usize, f64, f64))> {
+        let joint = self.description.joint_index(name)?;
+        let slot = self.direct.iter().position(|&(k, _, _)| k == joint)?;
+        Some((slot, self.direct[slot]))
+    }
+
     /// Reads the roles, `R`, `E` and rest posture from the URDF's adaptive-synergy transmissions:
     ///
     /// - every joint of a `transmission_interface/AdaptiveSynergyTransmission` is underactuated,

@@ -1,7 +1,7 @@
 //! A hand at run time: its emulator (in process or behind the plugin ABI), its bodies in the
 //! physics world and the per-substep exchange between them.
 
-use hand_api::{HandEmulator, JointRole, SubstepIn, SubstepOut};
+use hand_api::{HandEmulator, JointRole, SubstepIn};
 
 use crate::hand::model::HandModel;
 use crate::hand::physics::HandPhysics;
@@ -34,17 +34,7 @@ pub enum HandFault {
 }
 
 /// What the emulator returned on the last substep.
-#[derive(Clone, Debug, Default)]
-pub struct HandOutputs {
-    pub torque: Vec<f64>,
-    pub stiffness: Vec<f64>,
-    pub target: Vec<f64>,
-    pub damping: Vec<f64>,
-    pub equilibrium: Vec<f64>,
-    pub actuator_position: Vec<f64>,
-    pub tendon_force: Vec<f64>,
-    pub synergy: Vec<f64>,
-}
+pub type HandOutputs = hand_api::SubstepOutputs;
 
 /// Total contact force on the hand that stops a guarded move, N.
 pub const GUARD_FORCE: f64 = 15.0;
@@ -92,16 +82,7 @@ impl HandRuntime {
             q: zeros(n_j),
             qd: zeros(n_j),
             contact_torque: zeros(n_j),
-            outputs: HandOutputs {
-                torque: zeros(n_j),
-                stiffness: zeros(n_j),
-                target: zeros(n_j),
-                damping: zeros(n_j),
-                equilibrium: zeros(n_j),
-                actuator_position: zeros(n_a),
-                tendon_force: zeros(n_a),
-                synergy: zeros(n_a),
-            },
+            outputs: HandOutputs::zeroed(n_j, n_a),
             synergy_joints,
             physics,
             emulator,
@@ -153,17 +134,7 @@ impl HandRuntime {
             qd: &self.qd,
             contact_torque: &self.contact_torque,
         };
-        let o = &mut self.outputs;
-        let mut output = SubstepOut {
-            torque: &mut o.torque,
-            stiffness: &mut o.stiffness,
-            target: &mut o.target,
-            damping: &mut o.damping,
-            actuator_position: &mut o.actuator_position,
-            tendon_force: &mut o.tendon_force,
-            synergy: &mut o.synergy,
-            equilibrium: &mut o.equilibrium,
-        };
+        let mut output = self.outputs.as_out();
         let hand = &self.model.description.name;
         self.emulator
             .substep(&input, &mut output)

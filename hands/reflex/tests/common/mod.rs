@@ -1,11 +1,13 @@
-//! Simulation helpers shared by the ReFlex tests.
+//! Simulation helpers shared by the ReFlex tests: the ReFlex's own, and those of every
+//! synergy hand (`fixtures`).
 
 #![allow(dead_code)]
 
-use std::time::Instant;
+#[path = "../../../synergy-hand/tests/fixtures/mod.rs"]
+mod fixtures;
 
+pub use fixtures::*;
 use grasp_sim::simulation::Simulation;
-use grasp_sim::world::SimConfig;
 use hand_api::{HandConfig, HandPlugin};
 use nalgebra::Isometry3;
 use reflex::Reflex;
@@ -14,7 +16,7 @@ use reflex::Reflex;
 /// wrist at `wrist` in the world.
 pub fn reflex_simulation(config: &HandConfig, wrist: Isometry3<f64>) -> Simulation {
     let emulator = Reflex::create(config).expect("the ReFlex builds");
-    Simulation::of_hand(Box::new(emulator), SimConfig::default(), wrist).expect("the hand builds")
+    simulation(Box::new(emulator), wrist)
 }
 
 /// The ReFlex palm up, 0.5 m above the world origin.
@@ -25,45 +27,11 @@ pub fn reflex_in_air() -> Simulation {
     )
 }
 
-/// Runs `seconds` more with the wrist still; returns the wall time it took, s.
-pub fn run_for(sim: &mut Simulation, seconds: f64) -> f64 {
-    let start = Instant::now();
-    sim.hold_wrist_for(seconds)
-        .expect("the simulation stays stable");
-    start.elapsed().as_secs_f64()
-}
-
-/// Position of a joint by name.
-pub fn joint(sim: &Simulation, name: &str) -> f64 {
-    let hand = sim.hand.as_ref().expect("a hand");
-    hand.joint_position(name)
-        .unwrap_or_else(|| panic!("no joint {name}"))
-}
-
-pub fn set_command(sim: &mut Simulation, command: &[f64]) {
-    sim.hand.as_mut().expect("a hand").set_command(command);
-}
-
 /// The scored lift trial of `agent trial` with the ReFlex at its default top grasp.
-pub fn lift_trial(object: &str) -> competition::trial::TrialReport {
-    let setup = competition::trial::TrialSetup {
-        hand: Box::new(Reflex::create(&HandConfig::default()).expect("the ReFlex builds")),
-        object: Some(grasp_geometry::builtin_object(object).expect("a built-in object")),
-        grasp_pose: None,
-        closing_sweep: None,
-        params: competition::trial::TrialParams::default(),
-        sim: SimConfig::default(),
-        rolling: Default::default(),
-        log: None,
-        sketch: None,
-        metadata: Vec::new(),
-    };
-    competition::trial::run_trial(setup).expect("the trial runs")
-}
-
-/// Whether any contact force acts on the body of `link` from a collider not of the hand.
-pub fn link_touches_world(sim: &Simulation, link: &str) -> bool {
-    let hand = sim.hand.as_ref().expect("a hand");
-    let (body, _) = hand.model.link(link).expect("a link of the hand");
-    hand.physics.contacts().iter().any(|c| c.body == body)
+pub fn reflex_lift_trial(object: &str) -> competition::trial::TrialReport {
+    lift_trial(
+        Box::new(Reflex::create(&HandConfig::default()).expect("the ReFlex builds")),
+        grasp_geometry::builtin_object(object).expect("a built-in object"),
+        None,
+    )
 }

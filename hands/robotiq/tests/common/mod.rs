@@ -2,7 +2,10 @@
 
 #![allow(dead_code)]
 
-use std::time::Instant;
+#[path = "../../../synergy-hand/tests/fixtures/mod.rs"]
+mod fixtures;
+
+pub use fixtures::*;
 
 use grasp_sim::simulation::Simulation;
 use grasp_sim::world::SimConfig;
@@ -24,7 +27,7 @@ pub fn mode_config(mode: &str) -> HandConfig {
 /// wrist at `wrist` in the world.
 pub fn gripper_simulation(config: &HandConfig, wrist: Isometry3<f64>) -> Simulation {
     let emulator = Robotiq::create(config).expect("the gripper builds");
-    Simulation::of_hand(Box::new(emulator), SimConfig::default(), wrist).expect("the hand builds")
+    simulation(Box::new(emulator), wrist)
 }
 
 /// The gripper palm up, 0.5 m above the world origin.
@@ -32,34 +35,9 @@ pub fn gripper_in_air(config: &HandConfig) -> Simulation {
     gripper_simulation(config, Isometry3::translation(0.0, 0.0, 0.5))
 }
 
-/// Runs `seconds` more with the wrist still; returns the wall time it took, s.
-pub fn run_for(sim: &mut Simulation, seconds: f64) -> f64 {
-    let start = Instant::now();
-    sim.hold_wrist_for(seconds)
-        .expect("the simulation stays stable");
-    start.elapsed().as_secs_f64()
-}
-
-pub fn joint(sim: &Simulation, name: &str) -> f64 {
-    let hand = sim.hand.as_ref().expect("a hand");
-    hand.joint_position(name)
-        .unwrap_or_else(|| panic!("no joint {name}"))
-}
-
 /// A finger's (proximal, middle, distal) angles.
 pub fn finger_angles(sim: &Simulation, finger: Finger) -> [f64; 3] {
     [1, 2, 3].map(|n| joint(sim, &finger.joint(n)))
-}
-
-pub fn set_command(sim: &mut Simulation, command: &[f64]) {
-    sim.hand.as_mut().expect("a hand").set_command(command);
-}
-
-/// Whether any contact force acts on the body of `link`.
-pub fn link_touches(sim: &Simulation, link: &str) -> bool {
-    let hand = sim.hand.as_ref().expect("a hand");
-    let (body, _) = hand.model.link(link).expect("a link of the hand");
-    hand.physics.contacts().iter().any(|c| c.body == body)
 }
 
 /// The scored lift trial of `agent trial` at its default top grasp, whose height keeps the
@@ -83,19 +61,7 @@ pub fn lift_trial_with(
         &SimConfig::default(),
     )
     .expect("the gripper closes in free air");
-    let setup = competition::trial::TrialSetup {
-        hand: gripper(),
-        object: Some(model),
-        grasp_pose: None,
-        closing_sweep: Some(sweep),
-        params: competition::trial::TrialParams::default(),
-        sim: SimConfig::default(),
-        rolling: Default::default(),
-        log: None,
-        sketch: None,
-        metadata: Vec::new(),
-    };
-    competition::trial::run_trial(setup).expect("the trial runs")
+    lift_trial(gripper(), model, Some(sweep))
 }
 
 /// The built-in cylinder lying on its side, its axis along the world x axis (across fingers B
