@@ -268,11 +268,7 @@ impl SimWorld {
                     source,
                 })?
                 .friction(friction as f32)
-                .collision_groups(InteractionGroups::new(
-                    WORLD_GROUP,
-                    Group::ALL,
-                    InteractionTestMode::And,
-                ))
+                .collision_groups(world_groups())
                 .build();
             self.physics
                 .colliders
@@ -314,11 +310,7 @@ impl SimWorld {
                 .density(0.0)
                 .friction(model.friction as f32)
                 .restitution(model.restitution as f32)
-                .collision_groups(InteractionGroups::new(
-                    WORLD_GROUP,
-                    Group::ALL,
-                    InteractionTestMode::And,
-                ))
+                .collision_groups(world_groups())
                 .build();
             self.physics
                 .colliders
@@ -511,4 +503,9 @@ pub fn ground_shapes() -> Vec<(Isometry3<f64>, CollisionShape)> {
         half_extents: Vector3::new(5.0, 5.0, 0.05),
     };
     vec![(Isometry3::translation(0.0, 0.0, -0.05), slab)]
+}
+
+/// The collision groups of the world's bodies (scenery and objects): they meet everything.
+fn world_groups() -> InteractionGroups {
+    InteractionGroups::new(WORLD_GROUP, Group::ALL, InteractionTestMode::And)
 }

@@ -27,6 +27,18 @@ use hand_api::JointRole;
 
 /// rapier's spatial index of a joint's free axis: angular x for revolute joints (the joint frame
 /// maps x onto the URDF axis), linear x for prismatic ones.
+/// The multibody of the simulated joint `handle`, the joint's link in it and the link's degree
+/// of freedom.
+fn joint_dof(world: &mut SimWorld, handle: MultibodyJointHandle) -> (&mut Multibody, usize, usize) {
+    let (mb, link_id) = world
+        .physics
+        .multibody_joints
+        .get_mut(handle)
+        .expect("inserted");
+    let dof = mb.link(link_id).expect("link").assembly_id();
+    (mb, link_id, dof)
+}
+
 fn dof_axis(kind: JointKind) -> usize {
     match kind {
         JointKind::Revolute => 3,
@@ -299,12 +311,7 @@ impl HandPhysics {
             let Some(handle) = self.joints[j] else {
                 continue;
             };
-            let (mb, link_id) = world
-                .physics
-                .multibody_joints
-                .get_mut(handle)
-                .expect("inserted");
-            let dof = mb.link(link_id).expect("link").assembly_id();
+            let (mb, _, dof) = joint_dof(world, handle);
             // A merged pair's coordinate carries both joints' armature, divided by the square
             // of the scale (φ = s q).
             let armature = description.joints[j].armature
@@ -484,12 +491,7 @@ impl HandPhysics {
             }
             let s = self.scales[j];
             let (tau, k, d, spring_target) = (tau / s, k / (s * s), d / (s * s), spring_target * s);
-            let (mb, link_id) = world
-                .physics
-                .multibody_joints
-                .get_mut(handle)
-                .expect("inserted");
-            let dof = mb.link(link_id).expect("link").assembly_id();
+            let (mb, link_id, dof) = joint_dof(world, handle);
             mb.damping_mut()[dof] = d as f32;
             let link = mb.link_mut(link_id).expect("link");
             let axis = dof_axis(self.kinds[j]);
