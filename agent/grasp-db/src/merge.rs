@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::DbError;
 use crate::shard::Shard;
-use crate::store::{NewTrial, Store, create_file};
+use crate::store::{NewFile, NewTrial, Store, create_file};
 use crate::trial::TrialRecord;
 
 /// Options of [`merge`].
@@ -132,15 +132,15 @@ pub fn merge(
         .map(|n| n.to_string_lossy().into_owned())
         .collect::<Vec<_>>()
         .join(" ");
-    create_file(
-        out,
-        first.config(),
+    let parts = NewFile {
+        config: first.config(),
         work_list,
-        Shard::ALL,
+        shard: Shard::ALL,
         base_seed,
-        &rows,
-        Some(&merged_from),
-    )?;
+        trials: &rows,
+        merged_from: Some(&merged_from),
+    };
+    create_file(out, &parts)?;
     Ok(MergeSummary {
         inputs: shards.len(),
         items: work_list.len(),

@@ -96,7 +96,15 @@ impl Store {
             store.check_binding(config, work_list, shard)?;
             store
         } else {
-            create_file(&path, config, work_list, shard, None, &[], None)?;
+            let parts = NewFile {
+                config,
+                work_list,
+                shard,
+                base_seed: None,
+                trials: &[],
+                merged_from: None,
+            };
+            create_file(&path, &parts)?;
             Store::open(&path)?
         };
         store._lock = Some(lock);
@@ -420,31 +428,24 @@ impl Store {
     }
 }
 
-/// Writes a complete database file at `path` atomically: everything goes into a temporary
-/// file beside it, which is renamed to `path` once committed and closed.
-pub(crate) fn create_file(
-    path: &Path,
-    config: &DbConfig,
-    work_list: &WorkList,
-    shard: Shard,
-    base_seed: Option<u64>,
-    trials: &[NewTrial],
-    merged_from: Option<&str>,
-) -> Result<(), DbError> {
+/// What a new database file holds.
+pub(crate) struct NewFile<'a> {
+    pub config: &'a DbConfig,
+    pub work_list: &'a WorkList,
+    pub shard: Shard,
+    pub base_seed: Option<u64>,
+    pub trials: &'a [NewTrial],
+    /// The shard files it was merged from (file names), if any.
+    pub merged_from: Option<&'a str>,
+}
+
+/// Writes a complete database file of `parts` at `path` atomically: everything goes into a
+/// temporary file beside it, which is renamed to `path` once committed and closed.
+pub(crate) fn create_file(path: &Path, parts: &NewFile<'_>) -> Result<(), DbError> {
     let temporary = temporary_path(path);
     remove_if_exists(&temporary)?;
     remove_if_exists(&journal_path(&temporary))?;
-    let result = write_new_file(
-        &temporary,
-        path,
-        config,
-        work_list,
-        shard,
-        base_seed,
-        trials,
-        merged_from,
-    )
-    .and_then(|()| {
+    let result = write_new_file(&temporary, path, parts).and_then(|()| {
         std::fs::rename(&temporary, path).map_err(|source| DbError::Io {
             path: path.to_owned(),
             source,
@@ -457,18 +458,17 @@ pub(crate) fn create_file(
     result
 }
 
-/// Writes the database at `path`; errors name `report` (the file the caller asked for).
-#[allow(clippy::too_many_arguments)] // private; each argument is one part of the new file
-fn write_new_file(
-    path: &Path,
-    report: &Path,
-    config: &DbConfig,
-    work_list: &WorkList,
-    shard: Shard,
-    base_seed: Option<u64>,
-    trials: &[NewTrial],
-    merged_from: Option<&str>,
-) -> Result<(), DbError> {
+/// Writes the database of `parts` at `path`; errors name `report` (the file the caller asked
+/// for).
+fn write_new_file(path: &Path, report: &Path, parts: &NewFile<'_>) -> Result<(), DbError> {
+    let &NewFile {
+        config,
+        work_list,
+        shard,
+        base_seed,
+        trials,
+        merged_from,
+    } = parts;
     let error = |e| classify(report, e);
     let mut conn = Connection::open(path).map_err(error)?;
     schema::configure(&conn).map_err(error)?;

@@ -5,7 +5,7 @@ mod common;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use common::{build, config, options, outcome, rows, work_list};
+use common::{build, config, options, outcome, rows, simulate, work_list};
 use grasp_db::{DbError, MergeOptions, Shard, Store, TrialOutcome, WorkItem, merge, run_build};
 
 fn shard(i: usize, n: usize) -> Shard {
@@ -103,14 +103,7 @@ fn a_missing_shard_is_reported() {
     let mut store = Store::open_or_create(&out, &config(), &list, Shard::ALL).unwrap();
     let pending = store.pending_items();
     assert_eq!(pending.len(), 4);
-    run_build(
-        &mut store,
-        &pending,
-        2,
-        &|item: &WorkItem, seed| Ok(outcome(item, seed)),
-        options(Arc::default()),
-    )
-    .unwrap();
+    simulate(&mut store, &pending, 2);
     let whole = rows(&build(
         &dir.path().join("whole.sqlite"),
         &list,
@@ -129,14 +122,7 @@ fn a_partly_built_shard_is_reported() {
     build(&a, &list, shard(0, 2), 1);
     let mut store = Store::open_or_create(&b, &config(), &list, shard(1, 2)).unwrap();
     let some = store.pending_items()[..2].to_vec();
-    run_build(
-        &mut store,
-        &some,
-        1,
-        &|item: &WorkItem, seed| Ok(outcome(item, seed)),
-        options(Arc::default()),
-    )
-    .unwrap();
+    simulate(&mut store, &some, 1);
     match merge(
         &dir.path().join("m.sqlite"),
         &[a, b],
@@ -167,14 +153,7 @@ fn shards_of_different_configs_are_refused() {
     other.hand.content_hash = "sha256:hand-2".into();
     let mut store = Store::open_or_create(&b, &other, &list, shard(1, 2)).unwrap();
     let pending = store.pending_items();
-    run_build(
-        &mut store,
-        &pending,
-        1,
-        &|item: &WorkItem, seed| Ok(outcome(item, seed)),
-        options(Arc::default()),
-    )
-    .unwrap();
+    simulate(&mut store, &pending, 1);
     drop(store);
     match merge(
         &dir.path().join("m.sqlite"),

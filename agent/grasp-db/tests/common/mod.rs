@@ -10,8 +10,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use grasp_db::{
-    BuildOptions, DbConfig, Identity, ObjectId, ProgressMode, Shard, Store, TrialOutcome,
-    TrialRecord, WorkItem, WorkList, run_build,
+    BuildOptions, BuildSummary, DbConfig, Identity, ObjectId, ProgressMode, Shard, Store,
+    TrialOutcome, TrialRecord, WorkItem, WorkList, run_build,
 };
 
 pub const BASE_SEED: u64 = 20160101;
@@ -127,18 +127,24 @@ pub fn options(cancel: Arc<AtomicBool>) -> BuildOptions {
     }
 }
 
-/// Builds `shard` of `list` into a new file at `path` with `jobs` workers, uninterrupted.
-pub fn build(path: &Path, list: &WorkList, shard: Shard, jobs: usize) -> Store {
-    let mut store = Store::open_or_create(path, &config(), list, shard).expect("open");
-    let pending = store.pending_items();
-    let summary = run_build(
-        &mut store,
-        &pending,
+/// Runs the trials of `items` into `store` with `jobs` workers, each trial's outcome that of
+/// [`outcome`].
+pub fn simulate(store: &mut Store, items: &[WorkItem], jobs: usize) -> BuildSummary {
+    run_build(
+        store,
+        items,
         jobs,
         &|item: &WorkItem, seed| Ok(outcome(item, seed)),
         options(Arc::default()),
     )
-    .expect("build");
+    .expect("build")
+}
+
+/// Builds `shard` of `list` into a new file at `path` with `jobs` workers, uninterrupted.
+pub fn build(path: &Path, list: &WorkList, shard: Shard, jobs: usize) -> Store {
+    let mut store = Store::open_or_create(path, &config(), list, shard).expect("open");
+    let pending = store.pending_items();
+    let summary = simulate(&mut store, &pending, jobs);
     assert!(!summary.interrupted);
     assert_eq!(summary.remaining, 0);
     store
