@@ -91,6 +91,18 @@ const MAX_POINTS: usize = 1_000_000;
 /// Most candidates accepted (`boxes × per_box`).
 const MAX_CANDIDATES: usize = 100_000;
 
+/// The names of the box fittings in the `fitting` parameter.
+const FITTING_NAMES: [(&str, BoxFitting); 2] = [
+    ("refined", BoxFitting::PcaRefined),
+    ("pca", BoxFitting::Pca),
+];
+
+/// The names of the alignments in the `align` parameter.
+const ALIGNMENT_NAMES: [(&str, Alignment); 2] = [
+    ("approach", Alignment::Approach),
+    ("longest", Alignment::Longest),
+];
+
 impl Settings {
     /// `self` with the entries of `map` replacing its values.
     ///
@@ -104,18 +116,8 @@ impl Settings {
             |t| t > 0.0 && t <= 1.0,
             "must lie in (0, 1]",
         )?;
-        let boxes = check(
-            "boxes",
-            p.count("boxes", self.boxes)?,
-            |n| n >= 1,
-            "must be at least 1",
-        )?;
-        let per_box = check(
-            "per_box",
-            p.count("per_box", self.per_box)?,
-            |n| n >= 1,
-            "must be at least 1",
-        )?;
+        let boxes = p.count_at_least("boxes", self.boxes, 1)?;
+        let per_box = p.count_at_least("per_box", self.per_box, 1)?;
         if boxes.saturating_mul(per_box) > MAX_CANDIDATES {
             return Err(PlannerError::invalid_parameter(
                 "per_box",
@@ -124,21 +126,7 @@ impl Settings {
             ));
         }
         let points = p.count_in("points", self.points, (4, MAX_POINTS))?;
-        let default_fitting = match self.fitting {
-            BoxFitting::Pca => "pca",
-            BoxFitting::PcaRefined => "refined",
-        };
-        let fitting = match p.text("fitting", default_fitting)? {
-            "refined" => BoxFitting::PcaRefined,
-            "pca" => BoxFitting::Pca,
-            other => {
-                return Err(PlannerError::invalid_parameter(
-                    "fitting",
-                    format!("\"{other}\""),
-                    "must be \"refined\" or \"pca\"",
-                ));
-            }
-        };
+        let fitting = p.choice("fitting", self.fitting, &FITTING_NAMES)?;
         let min_points = check(
             "min_points",
             p.count("min_points", self.min_points)?,
@@ -158,21 +146,7 @@ impl Settings {
             (0.0, 90.0),
             " degrees",
         )?;
-        let default_align = match self.align {
-            Alignment::Approach => "approach",
-            Alignment::Longest => "longest",
-        };
-        let align = match p.text("align", default_align)? {
-            "approach" => Alignment::Approach,
-            "longest" => Alignment::Longest,
-            other => {
-                return Err(PlannerError::invalid_parameter(
-                    "align",
-                    format!("\"{other}\""),
-                    "must be \"approach\" or \"longest\"",
-                ));
-            }
-        };
+        let align = p.choice("align", self.align, &ALIGNMENT_NAMES)?;
         Ok(Self {
             align,
             t,

@@ -106,6 +106,61 @@ impl<'a> Params<'a> {
         self.number_in("clearance", default, (0.0, MAX_CLEARANCE), " m")
     }
 
+    /// Integer `name` (or `default`) of at least `min`.
+    ///
+    /// # Errors
+    /// Not a non-negative integer, or below `min`.
+    pub fn count_at_least(
+        &self,
+        name: &str,
+        default: usize,
+        min: usize,
+    ) -> Result<usize, PlannerError> {
+        check(
+            name,
+            self.count(name, default)?,
+            |n| n >= min,
+            &format!("must be at least {min}"),
+        )
+    }
+
+    /// The value named by string `name` among `choices` (each a name and its value), or
+    /// `default` if absent.
+    ///
+    /// # Errors
+    /// Not a string, or none of the names ("must be \"a\" or \"b\"").
+    pub fn choice<T: Copy + PartialEq>(
+        &self,
+        name: &str,
+        default: T,
+        choices: &[(&str, T)],
+    ) -> Result<T, PlannerError> {
+        let default_name = choices
+            .iter()
+            .find(|(_, value)| *value == default)
+            .map_or("", |(text, _)| *text);
+        let given = self.text(name, default_name)?;
+        match choices.iter().find(|(text, _)| *text == given) {
+            Some(&(_, value)) => Ok(value),
+            None => {
+                let names: Vec<String> = choices
+                    .iter()
+                    .map(|(text, _)| format!("\"{text}\""))
+                    .collect();
+                let listed = match names.split_last() {
+                    Some((last, [])) => last.clone(),
+                    Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+                    None => String::new(),
+                };
+                Err(PlannerError::invalid_parameter(
+                    name,
+                    format!("\"{given}\""),
+                    format!("must be {listed}"),
+                ))
+            }
+        }
+    }
+
     /// String `name`, or `default` if absent.
     ///
     /// # Errors
@@ -189,5 +244,30 @@ mod tests {
         assert!(error.contains("must lie in [1, 100000]"), "{error}");
         assert_eq!(p.number_in("offset", 0.0, (0.0, 0.2), " m").unwrap(), 0.1);
         assert_eq!(p.count_in("points", 7, (4, 10)).unwrap(), 7);
+    }
+
+    #[test]
+    fn choices_and_lower_bounds_are_read_and_said() {
+        let names = [("refined", 1), ("pca", 2)];
+        let m = map(json!({"fitting": "pca", "per_box": 0}));
+        let p = Params::new(&m, &["fitting", "align", "per_box"]).unwrap();
+        assert_eq!(p.choice("fitting", 1, &names).unwrap(), 2);
+        assert_eq!(
+            p.choice("align", 1, &names).unwrap(),
+            1,
+            "absent: the default"
+        );
+        let error = p.count_at_least("per_box", 5, 1).unwrap_err().to_string();
+        assert!(
+            error.contains("`per_box` = 0: must be at least 1"),
+            "{error}"
+        );
+        let m = map(json!({"fitting": "best"}));
+        let p = Params::new(&m, &["fitting"]).unwrap();
+        let error = p.choice("fitting", 1, &names).unwrap_err().to_string();
+        assert!(
+            error.contains(r#"`fitting` = "best": must be "refined" or "pca""#),
+            "{error}"
+        );
     }
 }
