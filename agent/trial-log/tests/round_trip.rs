@@ -159,41 +159,39 @@ fn row(schema: &str, schema_encoding: &str, encoding: &str) -> (String, String, 
 #[test]
 fn channels_have_the_documented_topics_and_schemas() {
     let rec = written_trial("channels");
-    let expected: BTreeMap<String, _> = [
-        (
-            "/tf",
-            row("foxglove.FrameTransforms", "protobuf", "protobuf"),
-        ),
-        (
-            "/scene",
-            row("foxglove.SceneUpdate", "protobuf", "protobuf"),
-        ),
-        (
-            "/joint_states",
-            row("grasp.JointStates", "jsonschema", "json"),
-        ),
+    // (topic, schema, schema encoding, message encoding)
+    let channels = [
+        ("/tf", "foxglove.FrameTransforms", "protobuf", "protobuf"),
+        ("/scene", "foxglove.SceneUpdate", "protobuf", "protobuf"),
+        ("/joint_states", "grasp.JointStates", "jsonschema", "json"),
         (
             "/hand/synergy",
-            row("grasp.Values.hand.synergy", "jsonschema", "json"),
+            "grasp.Values.hand.synergy",
+            "jsonschema",
+            "json",
         ),
         (
             "/hand/tendon",
-            row("grasp.Values.hand.tendon", "jsonschema", "json"),
+            "grasp.Values.hand.tendon",
+            "jsonschema",
+            "json",
         ),
-        (
-            "/contacts",
-            row("grasp.ContactWrenches", "jsonschema", "json"),
-        ),
+        ("/contacts", "grasp.ContactWrenches", "jsonschema", "json"),
         (
             "/contacts/markers",
-            row("foxglove.SceneUpdate", "protobuf", "protobuf"),
+            "foxglove.SceneUpdate",
+            "protobuf",
+            "protobuf",
         ),
-        ("/events", row("foxglove.Log", "protobuf", "protobuf")),
-        ("/result", row("grasp.TrialResult", "jsonschema", "json")),
-    ]
-    .into_iter()
-    .map(|(topic, row)| (topic.to_string(), row))
-    .collect();
+        ("/events", "foxglove.Log", "protobuf", "protobuf"),
+        ("/result", "grasp.TrialResult", "jsonschema", "json"),
+    ];
+    let expected: BTreeMap<String, _> = channels
+        .into_iter()
+        .map(|(topic, schema, schema_encoding, encoding)| {
+            (topic.to_string(), row(schema, schema_encoding, encoding))
+        })
+        .collect();
     assert_eq!(rec.channel_table(), expected);
 
     // Each JSON schema is valid JSON and names itself.
