@@ -1,11 +1,49 @@
 //! Hand plugins as shared libraries: discovery, `agent hands`, and libraries that do not fit.
 
+use std::path::Path;
 use std::process::Output;
 
 use test_support::assert_clean_error;
 
 fn agent(args: &[&str]) -> Output {
     test_support::run_agent(env!("CARGO_BIN_EXE_agent"), args)
+}
+
+/// `agent hands --json` with the plugin search path `hand_path`: the output and its listing.
+fn hands_from(hand_path: &Path) -> (Output, serde_json::Value) {
+    let o = agent(&[
+        "hands",
+        "--json",
+        "--hand-path",
+        hand_path.to_str().unwrap(),
+    ]);
+    let listing = serde_json::from_slice(&o.stdout).unwrap();
+    (o, listing)
+}
+
+/// `agent trial` of `hand` on the built-in box, the hand searched at `hand_path`.
+fn box_trial_from(hand: &str, hand_path: &Path) -> Output {
+    let path = hand_path.to_str().unwrap();
+    agent(&[
+        "trial",
+        "--hand",
+        hand,
+        "--hand-path",
+        path,
+        "--object",
+        "box",
+    ])
+}
+
+/// Asserts that `agent hands` lists the library at `library` as rejected for a reason that
+/// mentions every string of `reason`, and that a trial of `hand` from it fails with an error
+/// line that mentions every string of `error`.
+fn assert_rejected_library(library: &Path, hand: &str, reason: &[&str], error: &[&str]) {
+    let (o, v) = hands_from(library);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rejected = v["rejected"].to_string();
+    assert!(reason.iter().all(|r| rejected.contains(r)), "{rejected}");
+    assert_clean_error(&box_trial_from(hand, library), error);
 }
 
 fn stderr(o: &Output) -> String {
@@ -51,9 +89,8 @@ fn a_file_that_is_not_a_shared_library_is_rejected_with_the_reason() {
     let dir = test_support::scratch_dir("not-a-library");
     let fake = dir.join("libnothand.so");
     std::fs::write(&fake, "this is not an ELF file").unwrap();
-    let o = agent(&["hands", "--json", "--hand-path", fake.to_str().unwrap()]);
+    let (o, v) = hands_from(&fake);
     assert!(o.status.success());
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let rejected = v["rejected"].as_array().unwrap();
     assert!(
         rejected
@@ -62,50 +99,30 @@ fn a_file_that_is_not_a_shared_library_is_rejected_with_the_reason() {
                 && r.as_str().unwrap().contains("cannot load")),
         "{rejected:?}"
     );
-    let o = agent(&[
-        "trial",
-        "--hand",
-        "nothand",
-        "--hand-path",
-        fake.to_str().unwrap(),
-        "--object",
-        "box",
-    ]);
-    assert_clean_error(&o, &["libnothand.so", "cannot load"]);
+    assert_clean_error(
+        &box_trial_from("nothand", &fake),
+        &["libnothand.so", "cannot load"],
+    );
 }
 
 #[test]
 fn a_shared_library_without_a_plugin_abi_is_refused() {
-    let library =
-        test_support::build_plugin(&test_support::fixture_crate("not-a-plugin"), "not_a_plugin");
-    let o = agent(&["hands", "--json", "--hand-path", library.to_str().unwrap()]);
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let rejected = v["rejected"].to_string();
-    assert!(
-        rejected.contains("not a plugin") && rejected.contains("grasp_hand_abi_version"),
-        "{rejected}"
-    );
-    let o = agent(&[
-        "trial",
-        "--hand",
+    let library = test_support::build_fixture_plugin("not-a-plugin");
+    assert_rejected_library(
+        &library,
         "not_a_plugin",
-        "--hand-path",
-        library.to_str().unwrap(),
-        "--object",
-        "box",
-    ]);
-    assert_clean_error(&o, &["not_a_plugin", "not a plugin"]);
+        &["not a plugin", "grasp_hand_abi_version"],
+        &["not_a_plugin", "not a plugin"],
+    );
 }
 
 #[test]
 fn a_library_in_a_plugin_directory_that_is_no_plugin_is_listed_with_its_reason() {
-    let library =
-        test_support::build_plugin(&test_support::fixture_crate("not-a-plugin"), "not_a_plugin");
+    let library = test_support::build_fixture_plugin("not-a-plugin");
     let dir = test_support::scratch_dir("not-a-plugin-dir");
     std::fs::copy(&library, dir.join("libnot_a_plugin.so")).unwrap();
-    let o = agent(&["hands", "--json", "--hand-path", dir.to_str().unwrap()]);
+    let (o, v) = hands_from(&dir);
     assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let listed = v["not_plugins"].as_array().unwrap();
     assert!(
         listed.iter().any(|r| {
@@ -129,26 +146,13 @@ fn a_library_in_a_plugin_directory_that_is_no_plugin_is_listed_with_its_reason()
 
 #[test]
 fn a_plugin_built_for_another_abi_version_is_refused_before_anything_is_called() {
-    let library =
-        test_support::build_plugin(&test_support::fixture_crate("abi-v2-hand"), "abi_v2_hand");
-    let o = agent(&["hands", "--json", "--hand-path", library.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    let rejected = v["rejected"].to_string();
-    assert!(
-        rejected.contains("built for hand ABI version 2") && rejected.contains("version 1"),
-        "{rejected}"
-    );
-    let o = agent(&[
-        "trial",
-        "--hand",
+    let library = test_support::build_fixture_plugin("abi-v2-hand");
+    assert_rejected_library(
+        &library,
         "abi_v2_hand",
-        "--hand-path",
-        library.to_str().unwrap(),
-        "--object",
-        "box",
-    ]);
-    assert_clean_error(&o, &["abi_v2_hand", "ABI version 2"]);
+        &["built for hand ABI version 2", "version 1"],
+        &["abi_v2_hand", "ABI version 2"],
+    );
 }
 
 #[test]
@@ -159,8 +163,7 @@ fn an_unknown_hand_names_the_hands_that_exist() {
 
 #[test]
 fn plugin_faults_end_the_trial_with_an_error_not_a_crash() {
-    let library =
-        test_support::build_plugin(&test_support::fixture_crate("faulty-hand"), "faulty_hand");
+    let library = test_support::build_fixture_plugin("faulty-hand");
     let path = library.to_str().unwrap();
     let run = |fault: &str| {
         let params = format!("{{\"fault\":\"{fault}\"}}");

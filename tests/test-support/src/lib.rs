@@ -91,6 +91,12 @@ pub fn fixture_crate(name: &str) -> PathBuf {
     workspace_root().join("tests/fixtures").join(name)
 }
 
+/// Builds the fixture plugin crate `name` (as [`build_plugin`]), whose library is named after
+/// it with underscores; the library's path.
+pub fn build_fixture_plugin(name: &str) -> PathBuf {
+    build_plugin(&fixture_crate(name), &name.replace('-', "_"))
+}
+
 /// Runs the `agent` executable `bin` (a test's `env!("CARGO_BIN_EXE_agent")`) with `args`,
 /// with no plugin search path from the environment.
 pub fn run_agent(bin: &str, args: &[&str]) -> std::process::Output {
