@@ -1,10 +1,19 @@
 //! `agent compare` end to end: two hands × two grasp sources × two scenes, one run each, and
 //! the up-front validation that fails before any run.
 
+use std::path::Path;
 use std::process::Output;
 
 fn agent(args: &[&str]) -> Output {
     test_support::run_agent(env!("CARGO_BIN_EXE_agent"), args)
+}
+
+/// `agent compare --out OUT --hands HANDS --planners PLANNERS --scenes SCENES` with `extra`
+/// flags.
+fn compare(out: &Path, [hands, planners, scenes]: [&str; 3], extra: &[&str]) -> Output {
+    let out = out.to_str().unwrap();
+    let grid = ["--hands", hands, "--planners", planners, "--scenes", scenes];
+    agent(&[&["compare", "--out", out][..], &grid, extra].concat())
 }
 
 fn read(path: &std::path::Path) -> String {
@@ -15,22 +24,11 @@ fn read(path: &std::path::Path) -> String {
 fn compare_writes_the_table_and_the_plot() {
     let dir = test_support::scratch_dir("compare");
     let out = dir.join("out");
-    let o = agent(&[
-        "compare",
-        "--hands",
-        "softhand,reflex",
-        "--planners",
-        "top,topdown",
-        "--scenes",
-        "single,balls",
-        "--runs",
-        "1",
-        "--seed",
-        "3",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
+    let o = compare(
+        &out,
+        ["softhand,reflex", "top,topdown", "single,balls"],
+        &["--runs", "1", "--seed", "3", "--json"],
+    );
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{stderr}");
     for name in ["compare.md", "compare.csv", "compare.json", "compare.svg"] {
@@ -132,22 +130,11 @@ fn compare_pushes_the_leftovers_off_the_shelf_when_asked() {
     let edits: Vec<(&str, &str)> = edits.iter().map(|(f, t)| (*f, t.as_str())).collect();
     let scene = test_support::ycb_shelf_scene(&data, &dir, 120.0, &edits);
     let out = dir.join("out");
-    let o = agent(&[
-        "compare",
-        "--hands",
-        "softhand",
-        "--planners",
-        "top",
-        "--scenes",
-        scene.to_str().unwrap(),
-        "--runs",
-        "1",
-        "--seed",
-        "1",
-        "--push-leftovers",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = compare(
+        &out,
+        ["softhand", "top", scene.to_str().unwrap()],
+        &["--runs", "1", "--seed", "1", "--push-leftovers"],
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -202,21 +189,11 @@ fn every_database_of_a_hand_is_checked_before_running() {
     let out = dir.join("out");
     let first = format!("softhand={}", db.display());
     let second = format!("softhand={}", dir.join("missing.sqlite").display());
-    let o = agent(&[
-        "compare",
-        "--out",
-        out.to_str().unwrap(),
-        "--hands",
-        "softhand",
-        "--planners",
-        "db",
-        "--scenes",
-        "single",
-        "--db",
-        &first,
-        "--db",
-        &second,
-    ]);
+    let o = compare(
+        &out,
+        ["softhand", "db", "single"],
+        &["--db", &first, "--db", &second],
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("missing.sqlite"), "{err}");

@@ -217,30 +217,34 @@ fn softhand_ycb_shelf_run_with(
 }
 
 /// One named YCB object alone on the shelf, placed at random in `region` (x and y ranges of
-/// the scene's `region_min` and `region_max`), with the leftovers pushed off.
-fn softhand_pushes_lone_object(
-    data: &TestData,
+/// the scene's `region_min` and `region_max`), with the leftovers pushed off: the run and its
+/// events, after asserting that the object was pushed off the shelf and scored. `None`
+/// without the test data.
+fn lone_object_pushed_and_scored(
     name: &str,
     object: &str,
     region: [&str; 2],
-) -> (serde_json::Value, String) {
+) -> Option<(serde_json::Value, String)> {
+    let data = test_support::test_data()?;
     let edits = test_support::lone_object_edits(object, region);
     let edits: Vec<(&str, &str)> = edits.iter().map(|(f, t)| (*f, t.as_str())).collect();
-    softhand_ycb_shelf_run_with(data, name, 120.0, 1, &edits, &["--push-leftovers"])
+    let (run, events) =
+        softhand_ycb_shelf_run_with(&data, name, 120.0, 1, &edits, &["--push-leftovers"]);
+    let entry = object_named(&run, object);
+    assert_eq!(entry["handling"], "pushed", "{entry}");
+    assert_eq!(entry["placement"], "scored", "{entry}");
+    Some((run, events))
 }
 
 /// A ball no SoftHand grasp lifts is pushed off the shelf's open side by the open hand and
 /// lands in the box.
 #[test]
 fn a_ball_the_hand_cannot_lift_is_pushed_off_the_shelf_into_the_box() {
-    let Some(data) = test_support::test_data() else {
+    let Some((run, _)) =
+        lone_object_pushed_and_scored("push-orange", "orange", ["-0.1, 0.5", "0.1, 0.7"])
+    else {
         return;
     };
-    let (run, _) =
-        &softhand_pushes_lone_object(&data, "push-orange", "orange", ["-0.1, 0.5", "0.1, 0.7"]);
-    let orange = object_named(run, "orange");
-    assert_eq!(orange["handling"], "pushed", "{orange}");
-    assert_eq!(orange["placement"], "scored", "{orange}");
     assert_eq!(run["score"].as_f64(), Some(5.0), "{run}");
 }
 
@@ -248,18 +252,13 @@ fn a_ball_the_hand_cannot_lift_is_pushed_off_the_shelf_into_the_box() {
 /// shelf's roof (its thumb reaches 7 cm below its palm): the hand pushes it closed.
 #[test]
 fn a_ball_too_tall_for_the_open_hand_to_pass_over_is_pushed_off_with_the_hand_closed() {
-    let Some(data) = test_support::test_data() else {
-        return;
-    };
-    let (run, events) = &softhand_pushes_lone_object(
-        &data,
+    let Some((_, events)) = lone_object_pushed_and_scored(
         "push-soccer-ball",
         "mini_soccer_ball",
         ["-0.1, 0.45", "0.1, 0.55"],
-    );
-    let ball = object_named(run, "mini_soccer_ball");
-    assert_eq!(ball["handling"], "pushed", "{ball}");
-    assert_eq!(ball["placement"], "scored", "{ball}");
+    ) else {
+        return;
+    };
     assert!(
         events.contains("push mini_soccer_ball: in behind it, the hand closed"),
         "{events}"
@@ -270,18 +269,11 @@ fn a_ball_too_tall_for_the_open_hand_to_pass_over_is_pushed_off_with_the_hand_cl
 /// forward under the palm first, then pushed off into the box.
 #[test]
 fn an_object_against_the_back_wall_is_dragged_forward_then_pushed_off() {
-    let Some(data) = test_support::test_data() else {
+    let Some((_, events)) =
+        lone_object_pushed_and_scored("drag-marker", "large_marker", ["-0.1, 0.7", "0.1, 0.8"])
+    else {
         return;
     };
-    let (run, events) = &softhand_pushes_lone_object(
-        &data,
-        "drag-marker",
-        "large_marker",
-        ["-0.1, 0.7", "0.1, 0.8"],
-    );
-    let marker = object_named(run, "large_marker");
-    assert_eq!(marker["handling"], "pushed", "{marker}");
-    assert_eq!(marker["placement"], "scored", "{marker}");
     let drag = events.find("dragged large_marker").expect("a drag");
     let push = events
         .find("push large_marker: off the shelf")

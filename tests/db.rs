@@ -78,6 +78,23 @@ fn json(stdout: &str) -> serde_json::Value {
     serde_json::from_str(stdout).unwrap_or_else(|e| panic!("not JSON ({e}): {stdout}"))
 }
 
+/// The `agent db build` flags of a quiet SoftHand build of the built-in box with the MVBB
+/// planner's parameters `planner_params` and `jobs` workers.
+fn softhand_box_build_args<'a>(planner_params: &'a str, jobs: &'a str) -> [&'a str; 10] {
+    [
+        "--hand",
+        "softhand",
+        "--objects",
+        "box",
+        "--planner-params",
+        planner_params,
+        "--progress",
+        "quiet",
+        "--jobs",
+        jobs,
+    ]
+}
+
 /// `agent db build --db DB` with `args` and `extra`.
 fn build_command(db: &Path, args: &[&str], extra: &[&str]) -> Command {
     let mut command = agent_command();
@@ -395,18 +412,7 @@ fn two_shards_merged_equal_the_unsharded_build() {
 #[test]
 fn array_job_environments_select_the_shard() {
     let dir = test_support::scratch_dir("db-array-env");
-    let small = [
-        "--hand",
-        "softhand",
-        "--objects",
-        "box",
-        "--planner-params",
-        r#"{"boxes":1,"per_box":4}"#,
-        "--progress",
-        "quiet",
-        "--jobs",
-        "1",
-    ];
+    let small = softhand_box_build_args(r#"{"boxes":1,"per_box":4}"#, "1");
     // A Slurm task of --array=1-2 (task 2 is shard 1/2), as agent/deploy/slurm-db-build.sh.
     let slurm = dir.join("grasps-2.sqlite");
     let o = build_command(&slurm, &small, &[])
@@ -633,18 +639,7 @@ fn queries_return_only_grasps_whose_open_hand_clears_a_wall() {
 fn other_configurations_and_damaged_files_are_refused_clearly() {
     let dir = test_support::scratch_dir("db-errors");
     let db = dir.join("grasps.sqlite");
-    let small = [
-        "--hand",
-        "softhand",
-        "--objects",
-        "box",
-        "--planner-params",
-        r#"{"boxes":1,"per_box":2}"#,
-        "--progress",
-        "quiet",
-        "--jobs",
-        "2",
-    ];
+    let small = softhand_box_build_args(r#"{"boxes":1,"per_box":2}"#, "2");
     build(&db, &small, &[]);
     let before = rows(&db);
     let name = db.to_str().unwrap();
