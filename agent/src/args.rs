@@ -12,7 +12,7 @@ use plugin_host::HandRequest;
 pub struct PluginArgs {
     /// Extra directory (or file) to search for plugins, hands and planners alike, before the
     /// default ones; repeatable.
-    #[arg(long = "plugin-path", alias = "hand-path", value_name = "DIR")]
+    #[arg(long, alias = "hand-path", value_name = "DIR")]
     pub plugin_path: Vec<PathBuf>,
 }
 
@@ -23,17 +23,17 @@ pub struct HandArgs {
     pub hand: Option<String>,
     /// A hand URDF: given to the plugin, or run through the generic adaptive-synergy emulator
     /// when no --hand is given.
-    #[arg(long = "hand-urdf", value_name = "PATH")]
+    #[arg(long, value_name = "PATH")]
     pub hand_urdf: Option<PathBuf>,
     /// Adaptive-synergy sidecar file for a URDF without transmission blocks (default:
     /// `<urdf stem>.synergy.toml` next to the URDF).
-    #[arg(long = "hand-sidecar", value_name = "PATH")]
+    #[arg(long, value_name = "PATH")]
     pub hand_sidecar: Option<PathBuf>,
     /// Directory that `package://NAME/...` mesh paths resolve against; repeatable.
-    #[arg(long = "package-path", value_name = "DIR")]
+    #[arg(long, value_name = "DIR")]
     pub package_path: Vec<PathBuf>,
     /// Hand parameter overrides as a JSON object, e.g. '{"sigma_scaling":[7.0]}'.
-    #[arg(long = "hand-params", value_name = "JSON")]
+    #[arg(long, value_name = "JSON")]
     pub hand_params: Option<String>,
     #[command(flatten)]
     pub plugins: PluginArgs,
@@ -73,33 +73,21 @@ pub struct SimArgs {
     #[arg(long, default_value_t = 0.001, allow_negative_numbers = true)]
     pub substep: f64,
     /// Control step, s: a whole number of substeps, at most 0.1 s.
-    #[arg(
-        long = "control-step",
-        default_value_t = 0.01,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true)]
     pub control_step: f64,
     /// rapier solver iterations per substep (1 to 100).
-    #[arg(long = "solver-iterations", default_value_t = 1)]
+    #[arg(long, default_value_t = 1)]
     pub solver_iterations: usize,
     /// Natural frequency of rapier's soft contacts, Hz.
-    #[arg(
-        long = "contact-frequency",
-        default_value_t = 250.0,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 250.0, allow_negative_numbers = true)]
     pub contact_frequency: f64,
     /// rapier's length unit, m (scales its contact tolerances).
-    #[arg(
-        long = "length-unit",
-        default_value_t = 0.1,
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub length_unit: f64,
     /// Rolling-contact joints: `merged` (one joint at the midpoint of the two axes, exact link
     /// orientations and synergy maths, about twice as fast) or `exact` (two axes and an exact
     /// coupling).
-    #[arg(long = "rolling-joints", default_value = "merged")]
+    #[arg(long, default_value = "merged")]
     pub rolling_joints: RollingJoints,
 }
 
@@ -126,7 +114,7 @@ impl SimArgs {
 pub struct MeshArgs {
     /// Simplify meshes of more triangles than this as they are read, before collision shapes
     /// and mass properties are computed from them (4 to 1000000) [default: 100000].
-    #[arg(long = "max-triangles", value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub max_triangles: Option<usize>,
 }
 
