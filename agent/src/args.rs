@@ -19,7 +19,7 @@ use crate::run_record::as_text;
 pub struct PluginArgs {
     /// Extra directory (or file) to search for plugins, hands and planners alike, before the
     /// default ones; repeatable.
-    #[arg(long = "plugin-path", alias = "hand-path", value_name = "DIR")]
+    #[arg(long, alias = "hand-path", value_name = "DIR")]
     pub plugin_path: Vec<PathBuf>,
 }
 
@@ -31,17 +31,17 @@ pub struct HandArgs {
     pub hand: Option<String>,
     /// A hand URDF: given to the plugin, or run through the generic adaptive-synergy emulator
     /// when no --hand is given.
-    #[arg(long = "hand-urdf", value_name = "PATH")]
+    #[arg(long, value_name = "PATH")]
     pub hand_urdf: Option<PathBuf>,
     /// Adaptive-synergy sidecar file for a URDF without transmission blocks (default:
     /// `<urdf stem>.synergy.toml` next to the URDF).
-    #[arg(long = "hand-sidecar", value_name = "PATH")]
+    #[arg(long, value_name = "PATH")]
     pub hand_sidecar: Option<PathBuf>,
     /// Directory that `package://NAME/...` mesh paths resolve against; repeatable.
-    #[arg(long = "package-path", value_name = "DIR")]
+    #[arg(long, value_name = "DIR")]
     pub package_path: Vec<PathBuf>,
     /// Hand parameter overrides as a JSON object, e.g. '{"sigma_scaling":[7.0]}'.
-    #[arg(long = "hand-params", value_name = "JSON")]
+    #[arg(long, value_name = "JSON")]
     pub hand_params: Option<String>,
     #[command(flatten)]
     pub plugins: PluginArgs,
@@ -109,7 +109,7 @@ pub struct SimArgs {
     #[serde(with = "as_text")]
     pub control_step: f64,
     /// rapier solver iterations per substep (1 to 100).
-    #[arg(long = "solver-iterations", default_value_t = 1)]
+    #[arg(long, default_value_t = 1)]
     pub solver_iterations: usize,
     /// Natural frequency of rapier's soft contacts, Hz.
     #[arg(
@@ -130,7 +130,7 @@ pub struct SimArgs {
     /// Rolling-contact joints: `merged` (one joint at the midpoint of the two axes, exact link
     /// orientations and synergy maths, about twice as fast) or `exact` (two axes and an exact
     /// coupling).
-    #[arg(long = "rolling-joints", default_value = "merged")]
+    #[arg(long, default_value = "merged")]
     pub rolling_joints: RollingJoints,
 }
 
@@ -171,7 +171,7 @@ pub struct ApproachArgs {
 pub struct MeshArgs {
     /// Simplify meshes of more triangles than this as they are read, before collision shapes
     /// and mass properties are computed from them (4 to 1000000) [default: 100000].
-    #[arg(long = "max-triangles", value_name = "N")]
+    #[arg(long, value_name = "N")]
     pub max_triangles: Option<usize>,
 }
 

@@ -91,6 +91,12 @@ pub fn fixture_crate(name: &str) -> PathBuf {
     workspace_root().join("tests/fixtures").join(name)
 }
 
+/// Builds the fixture plugin crate `name` (as [`build_plugin`]), whose library is named after
+/// it with underscores; the library's path.
+pub fn build_fixture_plugin(name: &str) -> PathBuf {
+    build_plugin(&fixture_crate(name), &name.replace('-', "_"))
+}
+
 /// Runs the `agent` executable `bin` (a test's `env!("CARGO_BIN_EXE_agent")`) with `args`,
 /// with no plugin search path from the environment.
 pub fn run_agent(bin: &str, args: &[&str]) -> std::process::Output {
@@ -178,6 +184,25 @@ pub fn build_softhand_database(bin: &str, path: &Path, object: &str, per_box: us
         "{}",
         String::from_utf8_lossy(&built.stderr)
     );
+}
+
+/// The JSON report `o` printed on stdout; panics with both streams if stdout is not JSON.
+pub fn stdout_json(o: &std::process::Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+        panic!(
+            "not JSON ({e}): {} / {}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        )
+    })
+}
+
+/// `agent trial --hand softhand --object box` with `extra` flags, run with `bin` (as in
+/// [`run_agent`]).
+pub fn softhand_box_trial(bin: &str, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["trial", "--hand", "softhand", "--object", "box"];
+    args.extend_from_slice(extra);
+    run_agent(bin, &args)
 }
 
 /// Asserts a clean failure of a user mistake: exit code 1, no panic, and an `error:` line that
