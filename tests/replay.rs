@@ -33,16 +33,7 @@ fn one_error_line(o: &Output) -> String {
 
 /// The built-in shelf scene with its time limit cut to 20 s, written into `dir` as `name`.
 fn short_shelf_scene(dir: &Path, name: &str) -> PathBuf {
-    let text =
-        std::fs::read_to_string(test_support::workspace_root().join("scenes/shelf.toml")).unwrap();
-    assert!(text.contains("time_limit = 300.0"));
-    let path = dir.join(name);
-    std::fs::write(
-        &path,
-        text.replace("time_limit = 300.0", "time_limit = 20.0"),
-    )
-    .unwrap();
-    path
+    test_support::shelf_scene(dir, name, 20.0, &[])
 }
 
 fn trial_args(log: &Path) -> Vec<String> {

@@ -107,10 +107,24 @@ pub fn run_agent(bin: &str, args: &[&str]) -> std::process::Output {
         .expect("run agent")
 }
 
-/// The built-in shelf scene (`scenes/shelf.toml`) with its objects drawn from the YCB set of the
-/// test data, its time limit cut to `time_limit` s and `(from, to)` replacements made in its
-/// text, written into `dir`; the scene file's path. Panics if a replacement finds nothing to
-/// replace.
+/// The built-in shelf scene (`scenes/shelf.toml`) with its time limit cut to `time_limit` s
+/// and `(from, to)` replacements made in its text, written into `dir` as `name`; the scene
+/// file's path. Panics if a replacement finds nothing to replace.
+pub fn shelf_scene(dir: &Path, name: &str, time_limit: f64, edits: &[(&str, &str)]) -> PathBuf {
+    let limit = format!("time_limit = {time_limit:.1}");
+    let mut shelf = std::fs::read_to_string(workspace_root().join("scenes/shelf.toml"))
+        .expect("the built-in shelf scene");
+    for (from, to) in [("time_limit = 300.0", limit.as_str())].iter().chain(edits) {
+        assert!(shelf.contains(from), "the shelf scene has no '{from}'");
+        shelf = shelf.replace(from, to);
+    }
+    let scene = dir.join(name);
+    std::fs::write(&scene, shelf).expect("write the scene");
+    scene
+}
+
+/// [`shelf_scene`] with its objects drawn from the YCB set of the test data, written into `dir`
+/// as `shelf-ycb.toml`.
 pub fn ycb_shelf_scene(
     data: &TestData,
     dir: &Path,
@@ -118,23 +132,12 @@ pub fn ycb_shelf_scene(
     edits: &[(&str, &str)],
 ) -> PathBuf {
     let ycb = data.file("objects/ycb-elpis");
-    let mut shelf = std::fs::read_to_string(workspace_root().join("scenes/shelf.toml"))
-        .expect("the built-in shelf scene")
-        .replace(
-            "time_limit = 300.0",
-            &format!("time_limit = {time_limit:.1}"),
-        )
-        .replace(
-            "set = \"builtin\"",
-            &format!("set = {:?}", ycb.to_str().expect("a UTF-8 path")),
-        );
-    for (from, to) in edits {
-        assert!(shelf.contains(from), "the shelf scene has no '{from}'");
-        shelf = shelf.replace(from, to);
-    }
-    let scene = dir.join("shelf-ycb.toml");
-    std::fs::write(&scene, shelf).expect("write the scene");
-    scene
+    let set = format!("set = {:?}", ycb.to_str().expect("a UTF-8 path"));
+    let all: Vec<(&str, &str)> = [("set = \"builtin\"", set.as_str())]
+        .into_iter()
+        .chain(edits.iter().copied())
+        .collect();
+    shelf_scene(dir, "shelf-ycb.toml", time_limit, &all)
 }
 
 /// The edits to [`ycb_shelf_scene`] that put one named YCB object alone on the shelf, at random
