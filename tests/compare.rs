@@ -119,8 +119,8 @@ fn compare_writes_the_table_and_the_plot() {
 }
 
 /// `--push-leftovers` reaches the shelf agent of every cell, and the pushed objects are
-/// counted: a lone orange of 2 kg, four times the competition's mass, which the SoftHand's top
-/// grasps do not lift, pushed off the shelf into the box.
+/// counted: a lone orange of 10 kg, twenty times the competition's mass, which the SoftHand's
+/// top grasps do not lift, pushed off the shelf into the box.
 #[test]
 fn compare_pushes_the_leftovers_off_the_shelf_when_asked() {
     let Some(data) = test_support::test_data() else {
@@ -131,7 +131,7 @@ fn compare_pushes_the_leftovers_off_the_shelf_when_asked() {
     let edits: Vec<(&str, &str)> = edits
         .iter()
         .map(|(f, t)| (*f, t.as_str()))
-        .chain([("mass = 0.5", "mass = 2.0")])
+        .chain([("mass = 0.5", "mass = 10.0")])
         .collect();
     let scene = test_support::ycb_shelf_scene(&data, &dir, 120.0, &edits);
     let out = dir.join("out");

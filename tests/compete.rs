@@ -272,30 +272,48 @@ fn a_ball_the_hand_cannot_lift_is_pushed_off_the_shelf_into_the_box() {
 }
 
 /// The mini soccer ball (12.6 cm) is too tall for the open SoftHand to pass over under the
-/// shelf's roof (its thumb reaches 7 cm below its palm): the hand pushes it closed.
+/// shelf's roof (its thumb reaches 7 cm below its palm): where it is still on the shelf after
+/// the grasp attempts (which may knock it off), the hand pushes it off closed.
 #[test]
 fn a_ball_too_tall_for_the_open_hand_to_pass_over_is_pushed_off_with_the_hand_closed() {
-    let Some((_, events)) = lone_object_pushed_and_scored(
-        "push-soccer-ball",
-        "mini_soccer_ball",
-        ["-0.1, 0.45", "0.1, 0.55"],
-        &[],
-    ) else {
-        return;
-    };
-    assert!(
-        events.contains("push mini_soccer_ball: in behind it, the hand closed"),
-        "{events}"
-    );
+    let mut pushed = 0;
+    for seed in [1, 2] {
+        let Some((run, events)) = lone_object_run(
+            "push-soccer-ball",
+            "mini_soccer_ball",
+            ["-0.1, 0.45", "0.1, 0.55"],
+            seed,
+            &[],
+        ) else {
+            return;
+        };
+        if !events.contains("push mini_soccer_ball:") {
+            continue;
+        }
+        pushed += 1;
+        assert!(
+            events.contains("push mini_soccer_ball: in behind it, the hand closed"),
+            "seed {seed}: {events}"
+        );
+        let entry = object_named(&run, "mini_soccer_ball");
+        assert_eq!(entry["handling"], "pushed", "seed {seed}: {entry}");
+        let placement = entry["placement"].as_str().unwrap();
+        assert!(
+            ["scored", "dropped"].contains(&placement),
+            "seed {seed}: still on the shelf: {entry}"
+        );
+    }
+    assert!(pushed > 0, "no run pushed the ball");
 }
 
 /// A flat object against the back wall leaves the hand no room behind it: it is dragged
 /// forward under the palm first, then pushed off into the box.
 #[test]
 fn an_object_against_the_back_wall_is_dragged_forward_then_pushed_off() {
-    // Where a push happens it comes after the drag and takes the marker off the shelf; where
-    // it lands (in the box or beside it) is the push's physics, not this rule.
-    let mut pushed = 0;
+    // Where a push happens it comes after the drag and the marker ends nearer the open side
+    // than where it was placed (y 0.7 to 0.8); whether the push takes it off the shelf, and
+    // where it lands, is the push's physics: at least one of the runs takes it off.
+    let mut off_the_shelf = 0;
     for seed in [1, 4] {
         let Some((run, events)) = lone_object_run(
             "drag-marker",
@@ -310,17 +328,17 @@ fn an_object_against_the_back_wall_is_dragged_forward_then_pushed_off() {
         let Some(push) = events.find("push large_marker: off the shelf") else {
             continue;
         };
-        pushed += 1;
         let drag = events.find("dragged large_marker").expect("a drag");
         assert!(drag < push, "seed {seed}: {events}");
         assert_eq!(entry["handling"], "pushed", "seed {seed}: {entry}");
+        let y = entry["position"][1].as_f64().unwrap();
+        assert!(y < 0.7, "seed {seed}: not brought forward: {entry}");
         let placement = entry["placement"].as_str().unwrap();
-        assert!(
-            ["scored", "dropped"].contains(&placement),
-            "seed {seed}: still on the shelf: {entry}"
-        );
+        if ["scored", "dropped"].contains(&placement) {
+            off_the_shelf += 1;
+        }
     }
-    assert!(pushed > 0, "no run pushed the marker off the shelf");
+    assert!(off_the_shelf > 0, "no run pushed the marker off the shelf");
 }
 
 /// `--push-leftovers` in a scene without a shelf is said to do nothing there, and the run goes

@@ -29,7 +29,8 @@ pub struct HandDescription {
     pub open_command: Vec<f64>,
     pub closed_command: Vec<f64>,
     /// The frame that planners place: on the palm, z out of the palm toward the object,
-    /// x along the direction an object's longest side should lie (across the fingers).
+    /// x along the direction an object's longest side should lie (across the fingers); the
+    /// hand closes along y.
     pub grasp_frame: GraspFrame,
     /// Coulomb friction coefficient of the hand's surfaces.
     pub friction: f64,

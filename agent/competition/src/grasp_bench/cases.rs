@@ -15,7 +15,7 @@ use crate::trial::Approach;
 /// The version of the case set: the objects' order and masses, the hands' defaults, the trial
 /// procedures and seed, the class and size rules. It changes whenever any of them does, so that
 /// two tables with the same version are comparable.
-pub const CASE_SET_VERSION: &str = "grasp-bench-5";
+pub const CASE_SET_VERSION: &str = "grasp-bench-6";
 
 /// The grasp procedures of the case set, in case order: the paper's fixed pose, and the guarded
 /// approach.

@@ -3,11 +3,13 @@
 
 mod database;
 pub mod filter;
+pub mod heading;
 mod planner;
 mod top;
 
 pub use database::{DbGrasps, grasps_of, item_pose, open_db_for, pose_array};
 pub use filter::{GraspFilter, MAX_BACK_OFF, WayIn, backed_off, clears_scenery};
+pub use heading::narrowest_heading;
 pub use planner::PlannerGrasps;
 pub use top::TopGrasp;
 

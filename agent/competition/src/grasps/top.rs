@@ -6,7 +6,7 @@ use grasp_geometry::ObjectModel;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::error::Result;
-use crate::grasps::GraspSource;
+use crate::grasps::{GraspSource, narrowest_heading};
 use crate::hand_shapes::world_aabb;
 use crate::trial::{default_top_grasp, top_grasp_height};
 
@@ -14,8 +14,8 @@ use crate::trial::{default_top_grasp, top_grasp_height};
 /// are blocked (an object a few centimetres from a shelf wall) or have failed.
 pub(crate) const TOP_GRASP_SHIFTS: [f64; 3] = [0.015, 0.03, 0.045];
 
-/// Top grasps over the object's bounding box, as the lift trial's default, at eight headings:
-/// centred first, then, if `off_centre`, shifted horizontally by each of [`TOP_GRASP_SHIFTS`]
+/// Top grasps over the object's bounding box, as the lift trial's default, at eight headings
+/// from the one closing across its narrowest width ([`narrowest_heading`]): centred first, then, if `off_centre`, shifted horizontally by each of [`TOP_GRASP_SHIFTS`]
 /// in the eight directions of the compass (the grasp filter keeps those clear of the scenery).
 pub struct TopGrasp {
     /// How far the open hand reaches beyond its grasp frame.
@@ -41,10 +41,10 @@ impl GraspSource for TopGrasp {
         // Over the object's centre, as the lift trial's default grasp.
         let z = top_grasp_height(aabb.0.z, aabb.1.z, self.reach);
         let centre = (aabb.0 + aabb.1) / 2.0;
-        // Headings about the vertical for the scenery filter to choose from: the four square to
-        // the object's own heading (a box's faces) first, then the four diagonals.
-        let x = pose.rotation * Vector3::x();
-        let heading = x.y.atan2(x.x);
+        // Headings about the vertical for the scenery filter to choose from: the hand closing
+        // across the object's narrowest width and the three square to it (a box's faces)
+        // first, then the four diagonals.
+        let heading = narrowest_heading(object, pose);
         let headings = [
             0.0,
             PI,

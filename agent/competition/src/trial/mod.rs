@@ -27,6 +27,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use crate::error::{CompetitionError, Result};
+use crate::grasps::narrowest_heading;
 use crate::hand_shapes::ClosingSweep;
 use crate::recorder::Recorder;
 use grasp_sim::convert::pose_to_xyzrpy;
@@ -237,9 +238,10 @@ pub fn object_rest_pose(object: &ObjectModel) -> Isometry3<f64> {
 }
 
 /// A top grasp: the grasp frame's z axis pointing down, its origin 5 mm above the top of the
-/// object's bounding box (the paper's palm offset), x along the world x axis; raised if the
-/// hand, which reaches `reach` beyond its grasp frame open or while it closes (long fingers
-/// along the approach), would touch the ground.
+/// object's bounding box (the paper's palm offset), x along the world x axis turned about the
+/// vertical so that the hand closes across the object's narrowest width
+/// ([`narrowest_heading`]); raised if the hand, which reaches `reach` beyond its grasp frame
+/// open or while it closes (long fingers along the approach), would touch the ground.
 pub fn default_top_grasp(object: Option<&ObjectModel>, reach: f64) -> Isometry3<f64> {
     // The object rests 1 mm above the ground (see `object_rest_pose`).
     let top = match object {
@@ -250,10 +252,13 @@ pub fn default_top_grasp(object: Option<&ObjectModel>, reach: f64) -> Isometry3<
         None => 0.1,
     };
     let height = top_grasp_height(0.001, top, reach);
-    // z down, x along world x: a rotation of π about x.
+    // z down, x along world x (a rotation of π about x), turned to close across the object's
+    // narrowest width.
+    let turn = object.map_or(0.0, |o| narrowest_heading(o, &object_rest_pose(o)));
     Isometry3::from_parts(
         Translation3::new(0.0, 0.0, height),
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn)
+            * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
     )
 }
 
