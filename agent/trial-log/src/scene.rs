@@ -133,12 +133,8 @@ impl SceneEntity {
                     pose,
                     diameter,
                     height,
-                } => {
-                    entity
-                        .cylinders
-                        .push(cylinder(*pose, *diameter, *height, rgba));
                 }
-                Shape::Capsule {
+                | Shape::Capsule {
                     pose,
                     diameter,
                     height,
@@ -146,9 +142,12 @@ impl SceneEntity {
                     entity
                         .cylinders
                         .push(cylinder(*pose, *diameter, *height, rgba));
-                    for end in [-0.5, 0.5] {
-                        let centre = offset_along(pose, [0.0, 0.0, end * height]);
-                        entity.spheres.push(sphere(centre, *diameter, rgba));
+                    // A capsule: the cylinder, and a sphere on each end.
+                    if matches!(shape, Shape::Capsule { .. }) {
+                        for end in [-0.5, 0.5] {
+                            let centre = offset_along(pose, [0.0, 0.0, end * height]);
+                            entity.spheres.push(sphere(centre, *diameter, rgba));
+                        }
                     }
                 }
                 Shape::Mesh {
