@@ -232,7 +232,7 @@ pub fn run_competition(setup: RunSetup<'_>) -> Result<RunReport> {
             Some(format!("physics unstable at t = {time:.3} s: {reason}")),
         ),
         Some(Stop::Fault(SimFault::Hand(fault))) => return Err(CompetitionError::from(fault)),
-        Some(Stop::Robot(e)) => return Err(e),
+        Some(Stop::Agent(e)) => return Err(e),
         Some(Stop::TimeLimit) | None => (false, None),
     };
     // Lifting is scored while the object is held; everything else once the hand has let go,

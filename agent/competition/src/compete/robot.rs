@@ -7,31 +7,12 @@ use grasp_sim::simulation::{SimFault, Simulation};
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 
 use crate::compete::RunParams;
-use crate::error::CompetitionError;
 use crate::grasps::GraspFilter;
 use crate::hand_shapes::{ClosingSweep, done_closing};
 use crate::motion::min_jerk;
 use crate::recorder::Recorder;
+pub(crate) use crate::trial::Stop;
 use crate::trial::{Approach, ApproachStop, GuardedMover, guarded_move};
-
-/// Why the agent stopped acting.
-pub(crate) enum Stop {
-    TimeLimit,
-    Fault(SimFault),
-    Robot(CompetitionError),
-}
-
-impl From<SimFault> for Stop {
-    fn from(e: SimFault) -> Self {
-        Stop::Fault(e)
-    }
-}
-
-impl From<CompetitionError> for Stop {
-    fn from(e: CompetitionError) -> Self {
-        Stop::Robot(e)
-    }
-}
 
 /// The agent's body: the simulation and the moving base it drives.
 pub(crate) struct Robot<'a> {

@@ -55,7 +55,8 @@ pub use forces::{
     joint_holding,
 };
 pub use outcome::{GraspOutcome, OutcomeEvidence, PUSHED_AWAY_SHIFT};
-use phases::{PhaseError, PhaseRecord, run_phases};
+pub(crate) use phases::Stop;
+use phases::{PhaseRecord, run_phases};
 pub use trace::TrialTrace;
 
 /// The rise of the object's centre of mass that makes a trial a success by default (the
@@ -407,12 +408,13 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
         })?;
     }
     let (unstable, failure) = match result {
-        Ok(()) => (false, None),
-        Err(PhaseError::Sim(SimFault::Unstable { time, reason })) => (
+        // The phases have no time limit and never return `Stop::TimeLimit`.
+        Ok(()) | Err(Stop::TimeLimit) => (false, None),
+        Err(Stop::Fault(SimFault::Unstable { time, reason })) => (
             true,
             Some(format!("physics unstable at t = {time:.3} s: {reason}")),
         ),
-        Err(PhaseError::Sim(SimFault::Hand(fault))) => {
+        Err(Stop::Fault(SimFault::Hand(fault))) => {
             let error = CompetitionError::from(fault);
             if let Some(r) = recorder.take() {
                 let t = sim.world.time();
@@ -423,7 +425,7 @@ pub fn run_trial(setup: TrialSetup) -> Result<TrialReport> {
             }
             return Err(error);
         }
-        Err(PhaseError::Agent(e)) => return Err(e),
+        Err(Stop::Agent(e)) => return Err(e),
     };
     let object_dz = match (record.rest_com, sim.world.objects.is_empty()) {
         (Some(rest), false) => sim.world.object_com(0).z - rest.z,

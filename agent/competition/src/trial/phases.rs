@@ -25,20 +25,23 @@ pub(crate) struct PhaseRecord {
     pub(crate) forces: Option<ForceMeter>,
 }
 
-pub(crate) enum PhaseError {
-    Sim(SimFault),
+/// Why the agent stopped acting before the end: its time limit (a competition run has one, a
+/// trial none), a fault of the simulation, or an error of its own.
+pub(crate) enum Stop {
+    TimeLimit,
+    Fault(SimFault),
     Agent(CompetitionError),
 }
 
-impl From<SimFault> for PhaseError {
+impl From<SimFault> for Stop {
     fn from(e: SimFault) -> Self {
-        PhaseError::Sim(e)
+        Stop::Fault(e)
     }
 }
 
-impl From<CompetitionError> for PhaseError {
+impl From<CompetitionError> for Stop {
     fn from(e: CompetitionError) -> Self {
-        PhaseError::Agent(e)
+        Stop::Agent(e)
     }
 }
 
@@ -92,7 +95,7 @@ pub(crate) fn run_phases(
     draw_sketch: bool,
     approach: (&ClosingSweep, Option<f64>),
     record: &mut PhaseRecord,
-) -> std::result::Result<(), PhaseError> {
+) -> std::result::Result<(), Stop> {
     // The hand starts at the grasp pose and stays there until the approach.
     let (sweep, support) = approach;
     let start_wrist = *sim.world.wrist();
