@@ -194,16 +194,8 @@ fn softhand_ycb_shelf_run_with(
     let dir = test_support::scratch_dir(name);
     let scene = test_support::ycb_shelf_scene(data, &dir, time_limit, edits);
     let seed = seed.to_string();
-    let mut args = vec![
-        "compete",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--hand",
-        "softhand",
-        "--seed",
-        &seed,
-        "--json",
-    ];
+    let mut args = test_support::softhand_compete_args(&scene, &seed);
+    args.push("--json");
     args.extend_from_slice(extra);
     let output = std::process::Command::new(env!("CARGO_BIN_EXE_agent"))
         .args(&args)

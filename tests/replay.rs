@@ -80,17 +80,8 @@ fn a_short_shelf_run_twice_writes_the_same_bytes_and_replays_identically() {
     let dir = test_support::scratch_dir("replay-shelf");
     let scene = short_shelf_scene(&dir, "shelf-20s.toml");
     let logs = dir.join("logs");
-    let args = [
-        "compete",
-        "--scene",
-        scene.to_str().unwrap(),
-        "--hand",
-        "softhand",
-        "--seed",
-        "3",
-        "--log-dir",
-        logs.to_str().unwrap(),
-    ];
+    let mut args = test_support::softhand_compete_args(&scene, "3");
+    args.extend(["--log-dir", logs.to_str().unwrap()]);
     succeeded(&agent(&args));
     let log = logs.join("shelf-softhand-seed3.mcap");
     let first = std::fs::read(&log).unwrap();

@@ -208,6 +208,20 @@ pub fn softhand_box_trial(bin: &str, extra: &[&str]) -> std::process::Output {
     run_agent(bin, &args)
 }
 
+/// The arguments of `agent compete --scene SCENE --hand softhand --seed SEED`, for a test to
+/// add its own flags to.
+pub fn softhand_compete_args<'a>(scene: &'a Path, seed: &'a str) -> Vec<&'a str> {
+    vec![
+        "compete",
+        "--scene",
+        scene.to_str().expect("UTF-8 path"),
+        "--hand",
+        "softhand",
+        "--seed",
+        seed,
+    ]
+}
+
 /// Asserts a clean failure of a user mistake: exit code 1, no panic, and an `error:` line that
 /// mentions every string of `must_contain`. Returns the line.
 pub fn assert_clean_error(o: &std::process::Output, must_contain: &[&str]) -> String {
