@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use grasp_geometry::{CollisionShape, ObjectModel, TriMesh};
 use grasp_sim::contacts::wrench_about;
 use grasp_sim::hand::model::Visual;
-use grasp_sim::simulation::Simulation;
+use grasp_sim::simulation::{SimFault, Simulation};
 use nalgebra::Isometry3;
 use trial_log::{
     ContactWrench, FrameTransform, MetadataRecord, Pose, SceneEntity, Shape, TrialLog, WORLD_FRAME,
@@ -75,6 +75,21 @@ fn mesh(pose: &Pose, mesh: &TriMesh) -> Shape {
         vertices: mesh.vertex_arrays(),
         triangles: mesh.triangles.clone(),
     }
+}
+
+/// Logs the simulation's control step to `recorder`, if there is one, from inside a run of the
+/// simulation: an error writing the log stops the run as a fault.
+pub(crate) fn log_control_step(
+    recorder: &mut Option<Recorder>,
+    sim: &Simulation,
+) -> std::result::Result<(), SimFault> {
+    if let Some(r) = recorder.as_mut() {
+        r.control_step(sim).map_err(|e| SimFault::Unstable {
+            time: sim.world.time(),
+            reason: format!("log failure: {e}"),
+        })?;
+    }
+    Ok(())
 }
 
 impl Recorder {

@@ -3,14 +3,14 @@
 
 use grasp_geometry::PosedShape;
 use grasp_sim::hand::runtime::{HandRuntime, Settling};
-use grasp_sim::simulation::{SimFault, Simulation};
+use grasp_sim::simulation::Simulation;
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 
 use crate::compete::RunParams;
 use crate::grasps::GraspFilter;
 use crate::hand_shapes::{ClosingSweep, done_closing};
 use crate::motion::min_jerk;
-use crate::recorder::Recorder;
+use crate::recorder::{Recorder, log_control_step};
 pub(crate) use crate::trial::Stop;
 use crate::trial::{Approach, ApproachStop, GuardedMover, guarded_move};
 
@@ -70,15 +70,8 @@ impl Robot<'_> {
     ) -> std::result::Result<(), Stop> {
         let until = (self.time() + duration).min(self.time_limit);
         let recorder = &mut self.recorder;
-        self.sim.run_until(until, wrist_at, &mut |sim| {
-            if let Some(r) = recorder.as_mut() {
-                r.control_step(sim).map_err(|e| SimFault::Unstable {
-                    time: sim.world.time(),
-                    reason: format!("log failure: {e}"),
-                })?;
-            }
-            Ok(())
-        })?;
+        self.sim
+            .run_until(until, wrist_at, &mut |sim| log_control_step(recorder, sim))?;
         if self.time() >= self.time_limit - 1e-9 {
             return Err(Stop::TimeLimit);
         }

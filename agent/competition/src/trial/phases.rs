@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Vector3};
 use crate::error::{CompetitionError, Result};
 use crate::hand_shapes::ClosingSweep;
 use crate::motion::min_jerk;
-use crate::recorder::Recorder;
+use crate::recorder::{Recorder, log_control_step};
 use crate::trial::forces::ForceMeter;
 use crate::trial::trace::{TrialTrace, links_touching, scenery_force};
 use crate::trial::{Approach, GuardedMover, TrialParams, guarded_move};
@@ -77,13 +77,7 @@ fn every_step<'a>(
         if let Some(meter) = forces.as_mut() {
             meter.sample(sim);
         }
-        if let Some(r) = recorder.as_mut() {
-            r.control_step(sim).map_err(|e| SimFault::Unstable {
-                time: sim.world.time(),
-                reason: format!("log failure: {e}"),
-            })?;
-        }
-        Ok(())
+        log_control_step(recorder, sim)
     }
 }
 
