@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Vector3};
 use crate::error::{CompetitionError, Result};
 use crate::hand_shapes::ClosingSweep;
 use crate::motion::min_jerk;
-use crate::recorder::Recorder;
+use crate::recorder::{Recorder, log_control_step};
 use crate::trial::forces::ForceMeter;
 use crate::trial::trace::{TrialTrace, links_touching, scenery_force};
 use crate::trial::{Approach, GuardedMover, TrialParams, guarded_move};
@@ -25,20 +25,23 @@ pub(crate) struct PhaseRecord {
     pub(crate) forces: Option<ForceMeter>,
 }
 
-pub(crate) enum PhaseError {
-    Sim(SimFault),
+/// Why the agent stopped acting before the end: its time limit (a competition run has one, a
+/// trial none), a fault of the simulation, or an error of its own.
+pub(crate) enum Stop {
+    TimeLimit,
+    Fault(SimFault),
     Agent(CompetitionError),
 }
 
-impl From<SimFault> for PhaseError {
+impl From<SimFault> for Stop {
     fn from(e: SimFault) -> Self {
-        PhaseError::Sim(e)
+        Stop::Fault(e)
     }
 }
 
-impl From<CompetitionError> for PhaseError {
+impl From<CompetitionError> for Stop {
     fn from(e: CompetitionError) -> Self {
-        PhaseError::Agent(e)
+        Stop::Agent(e)
     }
 }
 
@@ -74,13 +77,7 @@ fn every_step<'a>(
         if let Some(meter) = forces.as_mut() {
             meter.sample(sim);
         }
-        if let Some(r) = recorder.as_mut() {
-            r.control_step(sim).map_err(|e| SimFault::Unstable {
-                time: sim.world.time(),
-                reason: format!("log failure: {e}"),
-            })?;
-        }
-        Ok(())
+        log_control_step(recorder, sim)
     }
 }
 
@@ -92,7 +89,7 @@ pub(crate) fn run_phases(
     draw_sketch: bool,
     approach: (&ClosingSweep, Option<f64>),
     record: &mut PhaseRecord,
-) -> std::result::Result<(), PhaseError> {
+) -> std::result::Result<(), Stop> {
     // The hand starts at the grasp pose and stays there until the approach.
     let (sweep, support) = approach;
     let start_wrist = *sim.world.wrist();
