@@ -248,6 +248,29 @@ fn lone_object_run(
     ))
 }
 
+/// [`lone_object_run`] on each of `seeds`: (seed, run, events). `None` without the test data.
+fn lone_object_runs(
+    name: &str,
+    object: &str,
+    region: [&str; 2],
+    seeds: &[u64],
+    extra: &[&str],
+) -> Option<Vec<(u64, serde_json::Value, String)>> {
+    seeds
+        .iter()
+        .map(|&seed| {
+            lone_object_run(name, object, region, seed, extra)
+                .map(|(run, events)| (seed, run, events))
+        })
+        .collect()
+}
+
+/// Whether an object's entry of a run report says it ended off the shelf: in the box or
+/// beside it.
+fn left_the_shelf(entry: &serde_json::Value) -> bool {
+    ["scored", "dropped"].contains(&entry["placement"].as_str().unwrap_or(""))
+}
+
 /// A ball the hand cannot lift is pushed off the shelf's open side by the open hand and lands
 /// in the box.
 #[test]
@@ -268,17 +291,17 @@ fn a_ball_the_hand_cannot_lift_is_pushed_off_the_shelf_into_the_box() {
 /// the grasp attempts (which may knock it off), the hand pushes it off closed.
 #[test]
 fn a_ball_too_tall_for_the_open_hand_to_pass_over_is_pushed_off_with_the_hand_closed() {
+    let Some(runs) = lone_object_runs(
+        "push-soccer-ball",
+        "mini_soccer_ball",
+        ["-0.1, 0.45", "0.1, 0.55"],
+        &[1, 2],
+        &[],
+    ) else {
+        return;
+    };
     let mut pushed = 0;
-    for seed in [1, 2] {
-        let Some((run, events)) = lone_object_run(
-            "push-soccer-ball",
-            "mini_soccer_ball",
-            ["-0.1, 0.45", "0.1, 0.55"],
-            seed,
-            &[],
-        ) else {
-            return;
-        };
+    for (seed, run, events) in runs {
         if !events.contains("push mini_soccer_ball:") {
             continue;
         }
@@ -289,9 +312,8 @@ fn a_ball_too_tall_for_the_open_hand_to_pass_over_is_pushed_off_with_the_hand_cl
         );
         let entry = object_named(&run, "mini_soccer_ball");
         assert_eq!(entry["handling"], "pushed", "seed {seed}: {entry}");
-        let placement = entry["placement"].as_str().unwrap();
         assert!(
-            ["scored", "dropped"].contains(&placement),
+            left_the_shelf(entry),
             "seed {seed}: still on the shelf: {entry}"
         );
     }
@@ -305,17 +327,17 @@ fn an_object_against_the_back_wall_is_dragged_forward_then_pushed_off() {
     // Where a push happens it comes after the drag and the marker ends nearer the open side
     // than where it was placed (y 0.7 to 0.8); whether the push takes it off the shelf, and
     // where it lands, is the push's physics: at least one of the runs takes it off.
+    let Some(runs) = lone_object_runs(
+        "drag-marker",
+        "large_marker",
+        ["-0.1, 0.7", "0.1, 0.8"],
+        &[1, 4],
+        &MOTOR_TOO_WEAK_TO_HOLD,
+    ) else {
+        return;
+    };
     let mut off_the_shelf = 0;
-    for seed in [1, 4] {
-        let Some((run, events)) = lone_object_run(
-            "drag-marker",
-            "large_marker",
-            ["-0.1, 0.7", "0.1, 0.8"],
-            seed,
-            &MOTOR_TOO_WEAK_TO_HOLD,
-        ) else {
-            return;
-        };
+    for (seed, run, events) in runs {
         let entry = object_named(&run, "large_marker");
         let Some(push) = events.find("push large_marker: off the shelf") else {
             continue;
@@ -325,8 +347,7 @@ fn an_object_against_the_back_wall_is_dragged_forward_then_pushed_off() {
         assert_eq!(entry["handling"], "pushed", "seed {seed}: {entry}");
         let y = entry["position"][1].as_f64().unwrap();
         assert!(y < 0.7, "seed {seed}: not brought forward: {entry}");
-        let placement = entry["placement"].as_str().unwrap();
-        if ["scored", "dropped"].contains(&placement) {
+        if left_the_shelf(entry) {
             off_the_shelf += 1;
         }
     }
