@@ -85,11 +85,12 @@ impl SynergyHandDefinition for Pincer {
         let identity = HandIdentity {
             name: Self::NAME.into(),
             summary: "two-finger underactuated gripper, one tendon (the hand template)".into(),
-            // On the palm between the fingers; z along the fingers (the approach), x across them.
+            // On the palm between the fingers; z along the fingers (the approach), y from the
+            // right finger to the left (the direction they close along), x along the pads.
             grasp_frame: GraspFrame {
                 link: "palm".into(),
                 xyz: [0.0, 0.0, 0.01],
-                rpy: [0.0; 3],
+                rpy: [0.0, 0.0, std::f64::consts::FRAC_PI_2],
             },
             commands: None, // one per actuator: "motor", 0 open, 1 closed
             open_command: None,
