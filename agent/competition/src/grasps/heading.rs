@@ -14,7 +14,7 @@ use nalgebra::{Isometry3, Vector3};
 const HEADING_STEPS: usize = 180;
 
 /// Widths within this of the narrowest count as equally narrow, m: the hand then turns least.
-/// It is above the width differences a tessellation gives a round object (0.1 mm on a 10 cm
+/// It is above the width differences a tessellation gives a round object (0.2 mm on a 10 cm
 /// ball of 48 segments), so a round object is grasped at heading 0.
 pub const WIDTH_TIE: f64 = 0.001;
 
