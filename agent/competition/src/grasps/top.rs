@@ -15,8 +15,9 @@ use crate::trial::{default_top_grasp, top_grasp_height};
 pub(crate) const TOP_GRASP_SHIFTS: [f64; 3] = [0.015, 0.03, 0.045];
 
 /// Top grasps over the object's bounding box, as the lift trial's default, at eight headings
-/// from the one closing across its narrowest width ([`narrowest_heading`]): centred first, then, if `off_centre`, shifted horizontally by each of [`TOP_GRASP_SHIFTS`]
-/// in the eight directions of the compass (the grasp filter keeps those clear of the scenery).
+/// from the one closing across its narrowest width ([`narrowest_heading`]): centred first,
+/// then, if `off_centre`, shifted horizontally by each of [`TOP_GRASP_SHIFTS`] in the eight
+/// directions of the compass (the grasp filter keeps those clear of the scenery).
 pub struct TopGrasp {
     /// How far the open hand reaches beyond its grasp frame.
     pub reach: f64,
